@@ -1,0 +1,146 @@
+"""The inequality constraints of section 3, each giving s(q) < 0 and ds/dq.
+
+The contract is narrow: a constraint has a ``term`` name (the penalty term it feeds)
+and ``evaluate(state, support) -> (s, ds)``, normalised by the half-width of its
+interval as :mod:`redundo.penalty` expects. It reads the
+:class:`~redundo.state.KinematicState`; it never runs kinematics itself. Adding a
+constraint is one small class and one line in :func:`default_constraints`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+from .robot import Robot
+from .state import KinematicState
+from .support import SupportRegion
+
+__all__ = [
+    "Constraint", "interval_rows", "CenterOfMassInSupport", "ChassisTilt", "ChassisHeight",
+    "JointSectors", "LegIncidence", "default_constraints", "leg_incidence",
+]
+
+
+class Constraint(Protocol):
+    term: str
+
+    def evaluate(self, state: KinematicState, support: SupportRegion) -> tuple[np.ndarray, np.ndarray]:
+        ...
+
+
+def interval_rows(value: np.ndarray, jacobian: np.ndarray, lo: np.ndarray,
+                  hi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The two normalised inequalities of lo <= y <= hi for each row of y.
+
+    s = [(y - hi) / h, (lo - y) / h] with h = (hi - lo) / 2, so s = -1 mid-interval.
+    """
+    half = 0.5 * (hi - lo)
+    s = np.concatenate([(value - hi) / half, (lo - value) / half])
+    scaled = jacobian / half[:, None]
+    return s, np.vstack([scaled, -scaled])
+
+
+@dataclass(frozen=True)
+class CenterOfMassInSupport:
+    """The CoM projection (all links) inside the support region (eq. 12, signs corrected)."""
+
+    term: str = "com"
+
+    def evaluate(self, state: KinematicState, support: SupportRegion) -> tuple[np.ndarray, np.ndarray]:
+        return support.inequalities(state.com, state.com_jacobian)
+
+
+@dataclass(frozen=True)
+class ChassisTilt:
+    """Chassis pitch (and roll in 3D) within [lo, hi] [rad]."""
+
+    lo: float
+    hi: float
+    term: str = "tilt"
+
+    def evaluate(self, state: KinematicState, support: SupportRegion) -> tuple[np.ndarray, np.ndarray]:
+        k = len(state.tilt)
+        return interval_rows(state.tilt, state.tilt_jacobian, np.full(k, self.lo), np.full(k, self.hi))
+
+
+@dataclass(frozen=True)
+class ChassisHeight:
+    """Chassis origin z minus the mean feet z within [lo, hi] [m]."""
+
+    lo: float
+    hi: float
+    term: str = "height"
+
+    def evaluate(self, state: KinematicState, support: SupportRegion) -> tuple[np.ndarray, np.ndarray]:
+        return interval_rows(np.array([state.height]), state.height_jacobian[None, :],
+                             np.array([self.lo]), np.array([self.hi]))
+
+
+@dataclass(frozen=True)
+class JointSectors:
+    """Every actuated joint within its sector (the URDF's limits) [rad]."""
+
+    lower: np.ndarray
+    upper: np.ndarray
+    q_indices: np.ndarray
+    v_indices: np.ndarray
+    nv: int
+    term: str = "joints"
+    _selector: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        selector = np.zeros((len(self.v_indices), self.nv))
+        selector[np.arange(len(self.v_indices)), self.v_indices] = 1.0
+        object.__setattr__(self, "_selector", selector)
+
+    def evaluate(self, state: KinematicState, support: SupportRegion) -> tuple[np.ndarray, np.ndarray]:
+        return interval_rows(state.q[self.q_indices], self._selector, self.lower, self.upper)
+
+
+def leg_incidence(state: KinematicState, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """Each leg's hip-to-foot angle to the horizontal in the world x-z plane, and its Jacobian.
+
+    phi = atan2(z_hip - z_foot, x_foot - x_hip): pi/2 for a vertical leg, less when the
+    foot is ahead of the hip.
+    """
+    n = len(robot.legs)
+    phi = np.empty(n)
+    jac = np.empty((n, robot.nv))
+    for k, leg in enumerate(robot.legs):
+        d = state.feet_position[leg.foot] - state.hips_position[k]
+        dd = state.feet_jacobian[leg.foot, :3] - state.hips_jacobian[k]
+        u, v = d[0], -d[2]
+        du, dv = dd[0], -dd[2]
+        phi[k] = np.arctan2(v, u)
+        jac[k] = (u * dv - v * du) / (u * u + v * v)
+    return phi, jac
+
+
+@dataclass(frozen=True)
+class LegIncidence:
+    """Each leg's incidence (hip-to-foot angle to the horizontal) within [lo, hi] [rad]."""
+
+    robot: Robot
+    lo: float
+    hi: float
+    term: str = "incidence"
+
+    def evaluate(self, state: KinematicState, support: SupportRegion) -> tuple[np.ndarray, np.ndarray]:
+        phi, jac = leg_incidence(state, self.robot)
+        n = len(phi)
+        return interval_rows(phi, jac, np.full(n, self.lo), np.full(n, self.hi))
+
+
+def default_constraints(robot: Robot) -> list[Constraint]:
+    """The constraints of eq. 13 for *robot*, with the ranges of its spec."""
+    ranges = robot.spec.ranges
+    return [
+        CenterOfMassInSupport(),
+        ChassisTilt(*ranges["tilt"]),
+        ChassisHeight(*ranges["height"]),
+        JointSectors(robot.joint_lower, robot.joint_upper, robot.actuated_q, robot.actuated_v, robot.nv),
+        LegIncidence(robot, *ranges["incidence"]),
+    ]

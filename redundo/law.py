@@ -1,0 +1,396 @@
+"""One step of the on-line law (eq. 14, corrected), two ways that are the same law.
+
+With J the feet task Jacobian, e = x_d - f(q_k) the task error, W = diag(w) > 0,
+N a basis of ker J, N_W+ = (N^T W N)^-1 N^T W (eq. 9) and g = grad V(q_k):
+
+.. math::
+
+    \\Delta q = (I - N N_W^+) J^R e - \\zeta N N_W^+ W^{-1} g            (closed form)
+
+    \\Delta q = \\arg\\min \\tfrac12 \\Delta q^T W \\Delta q + \\zeta g^T \\Delta q
+               \\ \\text{s.t.}\\ J \\Delta q = e,\\ lb \\le \\Delta q \\le ub       (QP, ProxSuite)
+
+The two agree whenever no hard bound (joint limits, |dq| <= max_step) is active.
+
+**Step control**, shared by both solvers so that they remain one law: the gain is
+capped so that the null-space step ``zeta * P g`` (P = N N_W+ W^-1) moves no
+coordinate more than ``max_null_step``; then a backtracking (Armijo) line search on V
+halves zeta until V(q_k+1) <= V(q_k) + g^T dq_T + c g^T (dq - dq_T), where dq_T = J_W+ J dq is
+the part of dq that moves the task (whose own first-order effect on V the gain cannot
+undo); a change of V below its floating-point resolution is accepted. The gain that was accepted is tried
+again, doubled, at the next step (never above ``zeta``).
+
+**Degraded steps**: when the smallest singular value of J falls below ``sigma_min``
+(a target at the edge of reach, a singular leg), the task is solved by damped least
+squares, dq = (W + J^T J / mu^2)^-1 (J^T e / mu^2 - zeta g), in both solvers, and the
+status says ``damped``. If the QP with its hard bounds is infeasible, the damped
+problem with the same bounds is solved instead. A solver that gives no usable answer
+gives dq = 0 and status ``solver_failed``: never a NaN in q.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass, field
+
+import numpy as np
+from proxsuite import proxqp
+
+from .errors import InputError
+from .objective import Objective, PenaltyValue
+from .robot import Robot
+from .state import KinematicState, compute_state
+from .support import SupportRegion
+
+__all__ = ["StepStatus", "LawParameters", "Target", "StepResult", "Analysis", "RedundancyLaw",
+           "SOLVERS"]
+
+SOLVERS = ("qp", "law")
+
+
+class StepStatus(str, enum.Enum):
+    """What happened in one step (the ``status`` of a run log's step)."""
+
+    OK = "ok"
+    """task imposed exactly, no hard bound active."""
+    BOUND_ACTIVE = "bound_active"
+    """QP only: a hard bound is active, so the step differs from the closed form."""
+    DAMPED = "damped"
+    """J near singular, or the task infeasible under the hard bounds: damped least squares."""
+    LINE_SEARCH_FAILED = "line_search_failed"
+    """no gain decreased V: only the task part of the step was taken."""
+    SOLVER_FAILED = "solver_failed"
+    """the solver gave no usable answer: dq = 0."""
+
+
+@dataclass(frozen=True)
+class LawParameters:
+    """Parameters of the step law. Units: q's own (m for base translations, rad otherwise)."""
+
+    zeta: float = 1.0
+    """largest step gain zeta (eq. 10) > 0."""
+    weights: tuple[float, ...] | None = None
+    """diagonal of W (nv entries, > 0); None: identity."""
+    max_null_step: float = 0.02
+    """cap on any coordinate of the null-space step per inner step."""
+    armijo: float = 1e-4
+    """sufficient-decrease constant of the line search, in (0, 1)."""
+    max_backtracks: int = 30
+    """halvings of zeta tried before giving up on the null-space part."""
+    sigma_min: float = 1e-3
+    """smallest singular value of J below which the task is damped."""
+    damping: float = 1e-2
+    """largest damping mu of the damped least squares."""
+    joint_limits: bool = True
+    """QP only: keep q within the URDF's joint limits as hard bounds."""
+    max_step: float | None = None
+    """QP only: hard bound on every coordinate of dq per step (None: none)."""
+    eps_abs: float = 1e-10
+    """ProxSuite absolute tolerance (its default, 1e-3, is far too lax here)."""
+
+    def __post_init__(self) -> None:
+        def positive(name: str, value: float) -> None:
+            if not isinstance(value, (int, float)) or not np.isfinite(value) or value <= 0:
+                raise InputError(f"law parameter {name} = {value!r}: must be a finite number > 0")
+
+        for name in ("zeta", "max_null_step", "sigma_min", "damping", "eps_abs"):
+            positive(name, getattr(self, name))
+        if not 0 < self.armijo < 1:
+            raise InputError(f"law parameter armijo = {self.armijo!r}: must be in (0, 1)")
+        if not isinstance(self.max_backtracks, int) or self.max_backtracks < 0:
+            raise InputError(f"law parameter max_backtracks = {self.max_backtracks!r}: must be an int >= 0")
+        if self.max_step is not None:
+            positive("max_step", self.max_step)
+        if self.weights is not None:
+            w = np.asarray(self.weights, dtype=float)
+            if w.ndim != 1 or not np.all(np.isfinite(w)) or not np.all(w > 0):
+                raise InputError(f"law parameter weights = {self.weights!r}: must be finite and > 0")
+
+    def weight_vector(self, nv: int) -> np.ndarray:
+        if self.weights is None:
+            return np.ones(nv)
+        w = np.asarray(self.weights, dtype=float)
+        if w.shape != (nv,):
+            raise InputError(f"law parameter weights has {w.size} entries; this robot needs nv = {nv}")
+        return w
+
+
+@dataclass(frozen=True)
+class Target:
+    """What one inner step aims at: the feet task value and the CoM's support region."""
+
+    task: np.ndarray
+    """x_d, stacked as :attr:`KinematicState.task`."""
+    support: SupportRegion
+
+    def __post_init__(self) -> None:
+        task = np.array(self.task, dtype=float)
+        if task.ndim != 1 or not np.all(np.isfinite(task)):
+            raise InputError(f"feet target {self.task!r}: must be a finite 1-D vector")
+        task.flags.writeable = False
+        object.__setattr__(self, "task", task)
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """What both solvers share at one configuration: task, gradient, projected gradient."""
+
+    error: np.ndarray
+    """e = x_d - f(q)."""
+    jacobian: np.ndarray
+    gradient: np.ndarray
+    """g = grad V."""
+    weights: np.ndarray
+    sigma_min: float
+    """smallest singular value of J."""
+    damping: float
+    """mu^2 of the damped least squares (0: task imposed exactly)."""
+    task_step: np.ndarray
+    """J_W+ e (or its damped version)."""
+    null_direction: np.ndarray
+    """-P g: the null-space descent direction (dq = task_step + zeta * null_direction)."""
+
+    def range_part(self, dq: np.ndarray) -> np.ndarray:
+        """J_W+ J dq: the part of *dq* that moves the task (damped like the task step)."""
+        J, winv = self.jacobian, 1.0 / self.weights
+        M = (J * winv) @ J.T + self.damping * np.eye(J.shape[0])
+        return winv * (J.T @ np.linalg.solve(M, J @ dq))
+
+    @property
+    def null_gradient(self) -> float:
+        """|P g|: the null-space projected gradient's norm (0 when stationary)."""
+        return float(np.linalg.norm(self.null_direction))
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """One step: what was computed at q, what was done and what came of it."""
+
+    q: np.ndarray
+    dq: np.ndarray
+    q_next: np.ndarray
+    task_error: np.ndarray
+    """e = x_d - f(q) before the step."""
+    feet_error: float
+    """largest per-foot position error before the step [m]."""
+    penalty: PenaltyValue
+    """V at q, with its terms."""
+    null_gradient: float
+    zeta: float
+    """gain used (after step control)."""
+    status: StepStatus
+    backtracks: int
+    solver: str
+    sigma_min: float
+    state: KinematicState = field(repr=False)
+    next_state: KinematicState = field(repr=False)
+    next_penalty: PenaltyValue = field(repr=False)
+
+
+class _ProxQP:
+    """A reused, warm-started dense ProxSuite problem of fixed size."""
+
+    def __init__(self, n: int, n_eq: int, eps_abs: float):
+        self.n, self.n_eq = n, n_eq
+        self.qp = proxqp.dense.QP(n, n_eq, 0, True)
+        s = self.qp.settings
+        s.eps_abs = eps_abs
+        s.eps_rel = 0.0
+        # Its default 1e-4 has reported feasible problems with a large linear term as infeasible.
+        s.eps_primal_inf = 1e-8
+        s.eps_dual_inf = 1e-8
+        s.max_iter = 1000
+        s.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+        s.verbose = False
+        self.initialised = False
+
+    def solve(self, H: np.ndarray, g: np.ndarray, A: np.ndarray | None, b: np.ndarray | None,
+              lb: np.ndarray, ub: np.ndarray) -> tuple[np.ndarray | None, str]:
+        if not self.initialised:
+            self.qp.init(H, g, A, b, None, None, None, lb, ub)
+            self.initialised = True
+        else:
+            self.qp.update(H=H, g=g, A=A, b=b, l_box=lb, u_box=ub, update_preconditioner=True)
+        self.qp.solve()
+        status = self.qp.results.info.status
+        x = np.array(self.qp.results.x)
+        if status != proxqp.QPSolverOutput.PROXQP_SOLVED or not np.all(np.isfinite(x)):
+            # Do not warm start the next problem from a failed answer.
+            self.initialised = False
+            return None, str(status).rsplit(".", 1)[-1]
+        return x, "PROXQP_SOLVED"
+
+
+class RedundancyLaw:
+    """The on-line law for one robot and objective, with either solver.
+
+    ``solver="law"``: the closed form of eq. 14 (SVD null-space basis, Moore-Penrose
+    right inverse, weighted projector). ``solver="qp"``: the QP through ProxSuite's
+    dense API, with hard bounds.
+    """
+
+    def __init__(self, robot: Robot, objective: Objective, parameters: LawParameters | None = None,
+                 solver: str = "qp"):
+        if solver not in SOLVERS:
+            raise InputError(f"solver {solver!r}; valid: {list(SOLVERS)}")
+        self.robot = robot
+        self.objective = objective
+        self.parameters = parameters or LawParameters()
+        self.solver = solver
+        self.weights = self.parameters.weight_vector(robot.nv)
+        self._W = np.diag(self.weights)
+        self._winv = 1.0 / self.weights
+        m, n = robot.task_size, robot.nv
+        if m > n:
+            raise InputError(f"the feet task has {m} rows for nv = {n}: no redundancy left")
+        self._qp_eq = _ProxQP(n, m, self.parameters.eps_abs)
+        self._qp_damped = _ProxQP(n, 0, self.parameters.eps_abs)
+        self._gain = self.parameters.zeta
+
+    def reset(self) -> None:
+        """Forget the step control's memory of the last accepted gain."""
+        self._gain = self.parameters.zeta
+
+    # ------------------------------------------------------------------ shared
+    def analyse(self, state: KinematicState, target: Target, penalty: PenaltyValue) -> Analysis:
+        """Task error, gradient, and the projected gradient at *state*."""
+        J = state.task_jacobian
+        if target.task.shape != state.task.shape:
+            raise InputError(f"feet target has {target.task.size} entries; this robot's task has "
+                             f"{state.task.size}")
+        e = target.task - state.task
+        g = penalty.gradient
+        winv = self._winv
+        sigma = np.linalg.svd(J, compute_uv=False)
+        sigma_min = float(sigma[-1]) if len(sigma) else 0.0
+        p = self.parameters
+        damping = 0.0
+        if sigma_min < p.sigma_min:
+            damping = p.damping ** 2 * (1.0 - (sigma_min / p.sigma_min) ** 2)
+        JWinv = J * winv  # J W^-1
+        M = JWinv @ J.T + damping * np.eye(J.shape[0])
+        task_step = winv * (J.T @ np.linalg.solve(M, e))
+        wg = winv * g
+        null_direction = -(wg - winv * (J.T @ np.linalg.solve(M, J @ wg)))
+        return Analysis(e, J, g, self.weights, sigma_min, damping, task_step, null_direction)
+
+    # ---------------------------------------------------------------- solvers
+    def solve_closed_form(self, analysis: Analysis, zeta: float) -> np.ndarray:
+        """Eq. 14, corrected: (I - N N_W+) J^R e - zeta N N_W+ W^-1 g (damped if needed)."""
+        J, e, g, w = analysis.jacobian, analysis.error, analysis.gradient, self.weights
+        if analysis.damping > 0:
+            mu2 = analysis.damping
+            H = np.diag(w) + J.T @ J / mu2
+            return np.linalg.solve(H, J.T @ e / mu2 - zeta * g)
+        m = J.shape[0]
+        U, S, Vt = np.linalg.svd(J, full_matrices=True)
+        JR = Vt[:m].T @ ((U.T @ e) / S)  # J^R e with the Moore-Penrose right inverse
+        N = Vt[m:].T  # basis of ker J
+        NtW = N.T * w
+        NWplus = np.linalg.solve(NtW @ N, NtW)  # eq. 9
+        task = JR - N @ (NWplus @ JR)
+        null = N @ (NWplus @ (g / w))
+        return task - zeta * null
+
+    def _bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        n = self.robot.nv
+        lb = np.full(n, -np.inf)
+        ub = np.full(n, np.inf)
+        p = self.parameters
+        if p.joint_limits:
+            qa = q[self.robot.actuated_q]
+            lb[self.robot.actuated_v] = self.robot.joint_lower - qa
+            ub[self.robot.actuated_v] = self.robot.joint_upper - qa
+        if p.max_step is not None:
+            lb = np.maximum(lb, -p.max_step)
+            ub = np.minimum(ub, p.max_step)
+        # A configuration already outside a limit may step back towards it, not further out.
+        lb = np.minimum(lb, 0.0)
+        ub = np.maximum(ub, 0.0)
+        return lb, ub
+
+    def solve_qp(self, analysis: Analysis, zeta: float, q: np.ndarray) -> tuple[np.ndarray | None, StepStatus]:
+        """The QP of one step with ProxSuite; None if no solver answer is usable."""
+        J, e, g = analysis.jacobian, analysis.error, analysis.gradient
+        lb, ub = self._bounds(q)
+        status = StepStatus.OK
+        x: np.ndarray | None = None
+        if analysis.damping == 0:
+            x, _ = self._qp_eq.solve(self._W, zeta * g, J, e, lb, ub)
+        if x is None:
+            mu2 = analysis.damping if analysis.damping > 0 else self.parameters.damping ** 2
+            H = self._W + J.T @ J / mu2
+            x, _ = self._qp_damped.solve(H, zeta * g - J.T @ e / mu2, None, None, lb, ub)
+            status = StepStatus.DAMPED
+            if x is None:
+                return None, StepStatus.SOLVER_FAILED
+        tol = 1e-9 * max(1.0, float(np.max(np.abs(x))))
+        active = np.any(np.isfinite(lb) & (x - lb <= tol)) or np.any(np.isfinite(ub) & (ub - x <= tol))
+        if active and status is StepStatus.OK:
+            status = StepStatus.BOUND_ACTIVE
+        return x, status
+
+    def solve(self, analysis: Analysis, zeta: float, q: np.ndarray) -> tuple[np.ndarray | None, StepStatus]:
+        """dq for a given gain with this law's solver."""
+        if self.solver == "law":
+            dq = self.solve_closed_form(analysis, zeta)
+            if not np.all(np.isfinite(dq)):
+                return None, StepStatus.SOLVER_FAILED
+            return dq, StepStatus.DAMPED if analysis.damping > 0 else StepStatus.OK
+        return self.solve_qp(analysis, zeta, q)
+
+    # ------------------------------------------------------------------- step
+    def step(self, state: KinematicState, target: Target,
+             penalty: PenaltyValue | None = None) -> StepResult:
+        """One step of the law from *state* towards *target*, with step control."""
+        robot, p = self.robot, self.parameters
+        if penalty is None:
+            penalty = self.objective.evaluate(state, target.support)
+        analysis = self.analyse(state, target, penalty)
+        q = state.q
+        feet_error = state.feet_error(target.task, robot)
+        null_norm_inf = float(np.max(np.abs(analysis.null_direction))) if robot.nv else 0.0
+        zeta = min(p.zeta, 2.0 * self._gain)
+        if null_norm_inf * zeta > p.max_null_step:
+            zeta = p.max_null_step / null_norm_inf
+        backtracks = 0
+        while True:
+            dq, status = self.solve(analysis, zeta, q)
+            if dq is None:
+                dq = np.zeros(robot.nv)
+                next_q = q.copy()
+                next_state, next_penalty = state, penalty
+                break
+            next_q = robot.integrate(q, dq)
+            next_state = compute_state(robot, next_q)
+            next_penalty = self.objective.evaluate(next_state, target.support)
+            # Sufficient decrease asked of the null-space part of dq only: the first-order
+            # effect on V of the task motion J_W+ J dq is allowed (the gain cannot undo it),
+            # and so are changes below V's floating-point resolution.
+            predicted_task = float(analysis.gradient @ analysis.range_part(dq))
+            predicted_null = float(analysis.gradient @ dq) - predicted_task
+            resolution = 64.0 * np.finfo(float).eps * abs(penalty.total)
+            if (predicted_null >= 0.0 or next_penalty.total
+                    <= penalty.total + predicted_task + p.armijo * predicted_null + resolution):
+                break
+            if backtracks >= p.max_backtracks:
+                zeta = 0.0
+                dq, status = self.solve(analysis, 0.0, q)
+                if dq is None:
+                    dq = np.zeros(robot.nv)
+                    status = StepStatus.SOLVER_FAILED
+                elif status in (StepStatus.OK, StepStatus.BOUND_ACTIVE):
+                    status = StepStatus.LINE_SEARCH_FAILED
+                next_q = robot.integrate(q, dq)
+                next_state = compute_state(robot, next_q)
+                next_penalty = self.objective.evaluate(next_state, target.support)
+                break
+            zeta *= 0.5
+            backtracks += 1
+        if zeta > 0:
+            self._gain = zeta
+        return StepResult(
+            q=q, dq=dq, q_next=next_q, task_error=analysis.error, feet_error=feet_error,
+            penalty=penalty, null_gradient=analysis.null_gradient, zeta=zeta, status=status,
+            backtracks=backtracks, solver=self.solver, sigma_min=analysis.sigma_min, state=state,
+            next_state=next_state, next_penalty=next_penalty)

@@ -1,0 +1,80 @@
+"""The total penalty V(q) of eq. 13 and its gradient, from any list of constraints.
+
+The step law sees only ``V`` and ``grad V``; which constraint contributed what is kept
+for reporting (the per-term values of a run log).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .constraints import Constraint, default_constraints
+from .errors import InputError
+from .penalty import Superquadric
+from .robot import Robot
+from .state import KinematicState
+from .support import SupportRegion
+
+__all__ = ["PenaltyValue", "Objective", "default_objective"]
+
+
+@dataclass(frozen=True)
+class PenaltyValue:
+    """V and grad V at one configuration."""
+
+    total: float
+    terms: dict[str, float]
+    """sum of V over each term's inequalities (weighted)."""
+    gradient: np.ndarray
+    """dV/dq in the tangent space (nv)."""
+    s: np.ndarray
+    """every normalised inequality value, constraint by constraint."""
+
+
+class Objective:
+    """V = sum of weighted superquadric penalties over the constraints' inequalities."""
+
+    def __init__(self, constraints: Sequence[Constraint], penalty: Superquadric,
+                 weights: dict[str, float] | None = None):
+        if not constraints:
+            raise InputError("an objective needs at least one constraint")
+        self.constraints = tuple(constraints)
+        self.penalty = penalty
+        self.weights = dict(weights or {})
+        for term, w in self.weights.items():
+            if not np.isfinite(w) or w < 0:
+                raise InputError(f"penalty weight {term} = {w!r}: must be finite and >= 0")
+        self.terms = tuple(dict.fromkeys(c.term for c in self.constraints))
+
+    def evaluate(self, state: KinematicState, support: SupportRegion) -> PenaltyValue:
+        values = []
+        jacobians = []
+        weights = []
+        term_of = []
+        for c in self.constraints:
+            s, ds = c.evaluate(state, support)
+            values.append(s)
+            jacobians.append(ds)
+            weights.append(np.full(len(s), self.weights.get(c.term, 1.0)))
+            term_of.append((c.term, len(s)))
+        s = np.concatenate(values)
+        ds = np.vstack(jacobians)
+        w = np.concatenate(weights)
+        v, dv, _ = self.penalty(s)
+        v = w * v
+        gradient = ds.T @ (w * dv)
+        terms = dict.fromkeys(self.terms, 0.0)
+        start = 0
+        for term, n in term_of:
+            terms[term] += float(v[start:start + n].sum())
+            start += n
+        return PenaltyValue(float(v.sum()), terms, gradient, s)
+
+
+def default_objective(robot: Robot) -> Objective:
+    """eq. 13 for *robot*: its spec's ranges, exponent, kappa and weights."""
+    spec = robot.spec
+    return Objective(default_constraints(robot), Superquadric(spec.exponent, spec.kappa), spec.weights)

@@ -1,0 +1,217 @@
+"""A robot: its URDF loaded into Pinocchio with the base its spec chooses, and the spec.
+
+The URDF describes the robot only. The base joint is chosen when loading, as
+Pinocchio does for example-robot-data's robots:
+
+- ``planar``: a composite of PX, PZ and RY (translations in the sagittal x-z plane
+  and pitch about y); nq = nv, q = (x, z, pitch, joints...).
+- ``free_flyer``: Pinocchio's free flyer; q = (x, y, z, quaternion, joints...).
+
+Nothing here knows how many legs, links or degrees of freedom the robot has.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import InputError, SpecError, URDFError
+from .spec import Spec, load_spec
+
+__all__ = ["Robot", "LegIndices", "load_robot", "default_urdf", "URDF_DIR"]
+
+URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
+
+
+def default_urdf() -> Path:
+    """The paper's planar biped shipped in ``urdf/``."""
+    return URDF_DIR / "planar_biped.urdf"
+
+
+def _base_joint(kind: str) -> pin.JointModel:
+    if kind == "planar":
+        base = pin.JointModelComposite(3)
+        base.addJoint(pin.JointModelPX())
+        base.addJoint(pin.JointModelPZ())
+        base.addJoint(pin.JointModelRY())
+        return base
+    if kind == "free_flyer":
+        return pin.JointModelFreeFlyer()
+    raise SpecError(f"base = {kind!r}; valid: ['planar', 'free_flyer']")
+
+
+@dataclass(frozen=True)
+class LegIndices:
+    """Where one leg lives in the model."""
+
+    name: str
+    foot: int
+    """index of the leg's foot in :attr:`Robot.feet_frames`."""
+    joint_ids: tuple[int, ...]
+    v_indices: tuple[int, ...]
+    q_indices: tuple[int, ...]
+    hip_frame: int
+    """frame at the origin of the leg's first joint."""
+
+
+class Robot:
+    """A URDF and its spec, loaded into a Pinocchio model.
+
+    Use :func:`load_robot` (or :meth:`Robot.load`) to build one.
+    """
+
+    def __init__(self, model: pin.Model, spec: Spec, urdf_path: Path, spec_path: Path | None):
+        self.model = model
+        self.data = model.createData()
+        self.spec = spec
+        self.urdf_path = urdf_path
+        self.spec_path = spec_path
+        self.nq = model.nq
+        self.nv = model.nv
+        frames = [f.name for f in model.frames]
+
+        def frame_id(name: str, what: str) -> int:
+            if not model.existFrame(name):
+                raise SpecError(
+                    f"{what} frame {name!r} is not in {urdf_path.name}; its frames are {frames}")
+            return int(model.getFrameId(name))
+
+        self.chassis_frame = frame_id(spec.chassis_frame, "chassis")
+        self.feet_frames = tuple(frame_id(f.frame, f"foot {f.name!r}") for f in spec.feet)
+        joint_names = list(model.names)
+        legs = []
+        for leg in spec.legs:
+            ids = []
+            for name in leg.joints:
+                if not model.existJointName(name):
+                    raise SpecError(
+                        f"leg {leg.name!r}: joint {name!r} is not a moving joint of "
+                        f"{urdf_path.name}; its joints are {joint_names[2:]}")
+                jid = int(model.getJointId(name))
+                if model.joints[jid].nv != 1:
+                    raise SpecError(f"leg {leg.name!r}: joint {name!r} has nv = "
+                                    f"{model.joints[jid].nv}; legs take 1-dof joints")
+                ids.append(jid)
+            first = ids[0]
+            hip = [k for k, f in enumerate(model.frames)
+                   if f.parentJoint == first and f.type == pin.FrameType.BODY
+                   and np.allclose(f.placement.translation, 0.0)]
+            if not hip:
+                hip_frame = model.addFrame(pin.Frame(f"redundo_hip_{leg.name}", first, 0,
+                                                     pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+                self.data = model.createData()
+            else:
+                hip_frame = hip[0]
+            legs.append(LegIndices(
+                name=leg.name, foot=spec.foot_names.index(leg.foot), joint_ids=tuple(ids),
+                v_indices=tuple(int(model.joints[j].idx_v) for j in ids),
+                q_indices=tuple(int(model.joints[j].idx_q) for j in ids),
+                hip_frame=int(hip_frame)))
+        self.legs = tuple(legs)
+
+        # The base is joint 1; everything after it is actuated.
+        self.base_nq = model.joints[1].nq
+        self.base_nv = model.joints[1].nv
+        self.actuated_v = np.arange(self.base_nv, self.nv)
+        self.actuated_q = np.arange(self.base_nq, self.nq)
+        lower = np.asarray(model.lowerPositionLimit, dtype=float)[self.actuated_q]
+        upper = np.asarray(model.upperPositionLimit, dtype=float)[self.actuated_q]
+        if not (np.all(np.isfinite(lower)) and np.all(np.isfinite(upper)) and np.all(lower < upper)):
+            bad = [joint_names[j] for j in range(2, model.njoints)
+                   if not lower[j - 2] < upper[j - 2]] if model.nq - self.base_nq == model.njoints - 2 else []
+            raise URDFError(f"{urdf_path.name}: every moving joint needs finite limits lower < upper "
+                            f"(they are its sectors); check {bad or 'the joint limits'}")
+        self.joint_lower = lower
+        self.joint_upper = upper
+        self.velocity_limit = np.asarray(model.velocityLimit, dtype=float)[self.actuated_v]
+
+        masses = [float(inertia.mass) for inertia in model.inertias]
+        for k, m in enumerate(masses):
+            if not math.isfinite(m) or m < 0:
+                raise URDFError(f"{urdf_path.name}: body of joint {joint_names[k]!r} has mass {m!r}; "
+                                "masses must be finite and >= 0")
+        self.total_mass = float(sum(masses))
+        if not self.total_mass > 0:
+            raise URDFError(f"{urdf_path.name}: total mass {self.total_mass!r}; must be > 0")
+
+    # ------------------------------------------------------------------ loading
+    @classmethod
+    def load(cls, urdf: str | Path | None = None, spec: str | Path | Spec | None = None) -> Robot:
+        """Load a URDF and its spec (by default the ``.toml`` beside the URDF, same stem)."""
+        spec_obj: Spec | None = spec if isinstance(spec, Spec) else None
+        spec_path: Path | None = None
+        if spec is not None and not isinstance(spec, Spec):
+            spec_path = Path(spec)
+            spec_obj = load_spec(spec_path)
+        if urdf is None:
+            named = spec_obj.urdf_path() if spec_obj is not None else None
+            urdf_path = named if named is not None else default_urdf()
+        else:
+            urdf_path = Path(urdf)
+        if not urdf_path.is_file():
+            raise URDFError(f"URDF file {str(urdf_path)!r} does not exist")
+        if spec_obj is None:
+            spec_path = urdf_path.with_suffix(".toml")
+            if not spec_path.is_file():
+                raise SpecError(f"no spec for {str(urdf_path)!r}: expected {str(spec_path)!r} "
+                                "beside it, or pass a spec path")
+            spec_obj = load_spec(spec_path)
+        try:
+            text = urdf_path.read_text()
+        except (OSError, UnicodeDecodeError) as exc:
+            raise URDFError(f"URDF file {str(urdf_path)!r} cannot be read: {exc}") from exc
+        if "<robot" not in text:
+            raise URDFError(f"URDF file {str(urdf_path)!r} has no <robot> element")
+        try:
+            model = pin.buildModelFromUrdf(str(urdf_path), _base_joint(spec_obj.base))
+        except (RuntimeError, ValueError) as exc:
+            raise URDFError(f"URDF file {str(urdf_path)!r} cannot be parsed: {exc}") from exc
+        return cls(model, spec_obj, urdf_path.resolve(),
+                   spec_path.resolve() if spec_path is not None else spec_obj.path)
+
+    # ------------------------------------------------------------ configuration
+    @property
+    def planar(self) -> bool:
+        return self.spec.base == "planar"
+
+    def neutral(self) -> np.ndarray:
+        """Base at the origin, every joint at the centre of its sector."""
+        q = np.array(pin.neutral(self.model), dtype=float)
+        q[self.actuated_q] = 0.5 * (self.joint_lower + self.joint_upper)
+        return q
+
+    def check_configuration(self, q: np.ndarray, name: str = "q") -> np.ndarray:
+        """Return *q* as a float array after checking its shape and values."""
+        q = np.asarray(q, dtype=float)
+        if q.shape != (self.nq,):
+            raise InputError(f"{name} has shape {q.shape}; this robot needs ({self.nq},)")
+        if not np.all(np.isfinite(q)):
+            raise InputError(f"{name} = {q}: has non-finite entries")
+        return q
+
+    def integrate(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """q (+) dq on the configuration manifold."""
+        return np.asarray(pin.integrate(self.model, q, dq))
+
+    def difference(self, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+        """q1 (-) q0 on the configuration manifold (a tangent vector)."""
+        return np.asarray(pin.difference(self.model, q0, q1))
+
+    @property
+    def task_size(self) -> int:
+        per_foot = (2 + int(self.spec.foot_pitch)) if self.planar else 3
+        return per_foot * len(self.feet_frames)
+
+    def describe(self) -> str:
+        return (f"{self.model.name}: nq={self.nq}, nv={self.nv}, base={self.spec.base}, "
+                f"feet={list(self.spec.foot_names)}, legs={[leg.name for leg in self.legs]}, "
+                f"mass={self.total_mass:.3f} kg")
+
+
+def load_robot(urdf: str | Path | None = None, spec: str | Path | Spec | None = None) -> Robot:
+    """Load a robot; with no argument, the paper's planar biped from ``urdf/``."""
+    return Robot.load(urdf, spec)

@@ -1,0 +1,279 @@
+"""The robot spec: what the algorithm needs that a URDF does not say.
+
+A spec is a TOML file beside the URDF, with the same stem (``planar_biped.urdf`` ->
+``planar_biped.toml``). Format 1::
+
+    format = 1
+    urdf = "planar_biped.urdf"      # optional: URDF path, relative to this file
+    base = "planar"                 # "planar" (x, z, pitch about y) or "free_flyer"
+    chassis_frame = "chassis"
+
+    [task]
+    foot_pitch = false              # planar only: add each foot's pitch to the task
+
+    [[feet]]                        # one table per foot
+    name = "left"
+    frame = "left_foot"             # a frame of the URDF at the foot point
+    sole = "segment"                # "segment" (length), "rectangle" (length, width), "point"
+    length = 0.1                    # [m], along the foot frame's x, centred on the foot point
+
+    [[legs]]                        # one table per leg
+    name = "left"
+    foot = "left"                   # a foot's name
+    joints = ["left_joint1", ...]   # revolute joints, hip first
+
+    [ranges]                        # every constraint interval [lo, hi]
+    tilt = [-0.1, 0.1]              # [rad] chassis pitch (planar) / roll and pitch (3D)
+    height = [0.375, 0.75]          # [m] chassis origin z - mean feet z
+    incidence = [0.785, 2.356]      # [rad] angle of hip->foot to the horizontal
+
+    [penalty]
+    exponent = 1.0                  # superquadric exponent of eq. 3
+    kappa = 0.1                     # boundary layer, in half-widths
+    weights = { com = 1.0 }         # optional per-term weights (default 1)
+
+    [stance]
+    initial_tilt = 0.05             # [rad] chassis pitch of the step-prep stance
+
+Joint sectors are not in the spec: they are the URDF's joint limits.
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .errors import SpecError
+
+__all__ = ["Sole", "Foot", "Leg", "Spec", "load_spec", "parse_spec", "PENALTY_TERMS", "BASE_KINDS"]
+
+FORMAT = 1
+BASE_KINDS = ("planar", "free_flyer")
+SOLE_KINDS = ("segment", "rectangle", "point")
+PENALTY_TERMS = ("com", "tilt", "height", "joints", "incidence")
+
+
+@dataclass(frozen=True)
+class Sole:
+    """Support geometry of one foot, centred on the foot point, in the foot frame's x-y."""
+
+    kind: str
+    length: float = 0.0
+    """extent along the foot frame's x [m]."""
+    width: float = 0.0
+    """extent along the foot frame's y [m] (rectangle only)."""
+
+
+@dataclass(frozen=True)
+class Foot:
+    name: str
+    frame: str
+    sole: Sole
+
+
+@dataclass(frozen=True)
+class Leg:
+    name: str
+    foot: str
+    joints: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class Spec:
+    """A validated robot spec (see the module's documentation for the file format)."""
+
+    base: str
+    chassis_frame: str
+    feet: tuple[Foot, ...]
+    legs: tuple[Leg, ...]
+    ranges: dict[str, tuple[float, float]]
+    exponent: float = 1.0
+    kappa: float = 0.1
+    weights: dict[str, float] = field(default_factory=dict)
+    foot_pitch: bool = False
+    initial_tilt: float = 0.0
+    urdf: str | None = None
+    path: Path | None = None
+
+    def foot(self, name: str) -> Foot:
+        for foot in self.feet:
+            if foot.name == name:
+                return foot
+        raise SpecError(f"no foot named {name!r}; the spec's feet are {[f.name for f in self.feet]}")
+
+    @property
+    def foot_names(self) -> tuple[str, ...]:
+        return tuple(f.name for f in self.feet)
+
+    def weight(self, term: str) -> float:
+        return self.weights.get(term, 1.0)
+
+    def urdf_path(self) -> Path | None:
+        """The URDF the spec names, resolved against the spec file's folder."""
+        if self.urdf is None:
+            return None
+        p = Path(self.urdf)
+        if not p.is_absolute() and self.path is not None:
+            p = self.path.parent / p
+        return p
+
+
+def _where(source: str, key: str) -> str:
+    return f"{source}: {key}"
+
+
+def _number(source: str, key: str, value: Any, *, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise SpecError(f"{_where(source, key)} = {value!r}: must be a finite number")
+    if positive and value <= 0:
+        raise SpecError(f"{_where(source, key)} = {value!r}: must be > 0")
+    return float(value)
+
+
+def _string(source: str, key: str, table: dict[str, Any]) -> str:
+    if key not in table:
+        raise SpecError(f"{_where(source, key)} is missing")
+    value = table[key]
+    if not isinstance(value, str) or not value:
+        raise SpecError(f"{_where(source, key)} = {value!r}: must be a non-empty string")
+    return value
+
+
+def _interval(source: str, key: str, value: Any) -> tuple[float, float]:
+    if not isinstance(value, list) or len(value) != 2:
+        raise SpecError(f"{_where(source, key)} = {value!r}: must be a list [lo, hi]")
+    lo = _number(source, key + "[0]", value[0])
+    hi = _number(source, key + "[1]", value[1])
+    if not lo < hi:
+        raise SpecError(f"{_where(source, key)} = {value!r}: needs lo < hi")
+    return lo, hi
+
+
+def _known(source: str, table: dict[str, Any], allowed: tuple[str, ...], what: str) -> None:
+    unknown = sorted(set(table) - set(allowed))
+    if unknown:
+        raise SpecError(f"{source}: unknown {what} {unknown}; valid: {list(allowed)}")
+
+
+def parse_spec(data: dict[str, Any], source: str = "<spec>", path: Path | None = None) -> Spec:
+    """Validate a spec given as the dictionary its TOML file parses to."""
+    _known(source, data, ("format", "urdf", "base", "chassis_frame", "task", "feet", "legs",
+                          "ranges", "penalty", "stance"), "key(s)")
+    fmt = data.get("format")
+    if fmt != FORMAT:
+        raise SpecError(f"{source}: format = {fmt!r}; this redundo reads spec format {FORMAT}")
+    base = _string(source, "base", data)
+    if base not in BASE_KINDS:
+        raise SpecError(f"{source}: base = {base!r}; valid: {list(BASE_KINDS)}")
+    chassis = _string(source, "chassis_frame", data)
+    urdf = data.get("urdf")
+    if urdf is not None and (not isinstance(urdf, str) or not urdf):
+        raise SpecError(f"{source}: urdf = {urdf!r}: must be a path string")
+
+    task = data.get("task", {})
+    if not isinstance(task, dict):
+        raise SpecError(f"{source}: [task] must be a table")
+    _known(source + " [task]", task, ("foot_pitch",), "key(s)")
+    foot_pitch = task.get("foot_pitch", False)
+    if not isinstance(foot_pitch, bool):
+        raise SpecError(f"{source}: task.foot_pitch = {foot_pitch!r}: must be true or false")
+    if foot_pitch and base != "planar":
+        raise SpecError(f"{source}: task.foot_pitch = true is only available for base = 'planar'")
+
+    raw_feet = data.get("feet")
+    if not isinstance(raw_feet, list) or not raw_feet:
+        raise SpecError(f"{source}: needs at least one [[feet]] table")
+    feet = []
+    for k, raw in enumerate(raw_feet):
+        where = f"{source} feet[{k}]"
+        if not isinstance(raw, dict):
+            raise SpecError(f"{where}: must be a table")
+        _known(where, raw, ("name", "frame", "sole", "length", "width"), "key(s)")
+        kind = _string(where, "sole", raw)
+        if kind not in SOLE_KINDS:
+            raise SpecError(f"{where}: sole = {kind!r}; valid: {list(SOLE_KINDS)}")
+        length = width = 0.0
+        if kind in ("segment", "rectangle"):
+            if "length" not in raw:
+                raise SpecError(f"{where}: sole {kind!r} needs length [m]")
+            length = _number(where, "length", raw["length"], positive=True)
+        if kind == "rectangle":
+            if "width" not in raw:
+                raise SpecError(f"{where}: sole 'rectangle' needs width [m]")
+            width = _number(where, "width", raw["width"], positive=True)
+        feet.append(Foot(_string(where, "name", raw), _string(where, "frame", raw),
+                         Sole(kind, length, width)))
+    names = [f.name for f in feet]
+    if len(set(names)) != len(names):
+        raise SpecError(f"{source}: foot names must be unique, got {names}")
+
+    raw_legs = data.get("legs")
+    if not isinstance(raw_legs, list) or not raw_legs:
+        raise SpecError(f"{source}: needs at least one [[legs]] table")
+    legs = []
+    for k, raw in enumerate(raw_legs):
+        where = f"{source} legs[{k}]"
+        if not isinstance(raw, dict):
+            raise SpecError(f"{where}: must be a table")
+        _known(where, raw, ("name", "foot", "joints"), "key(s)")
+        foot = _string(where, "foot", raw)
+        if foot not in names:
+            raise SpecError(f"{where}: foot = {foot!r}; the spec's feet are {names}")
+        joints = raw.get("joints")
+        if (not isinstance(joints, list) or not joints
+                or not all(isinstance(j, str) and j for j in joints)):
+            raise SpecError(f"{where}: joints = {joints!r}: must be a non-empty list of joint names")
+        legs.append(Leg(_string(where, "name", raw), foot, tuple(joints)))
+
+    raw_ranges = data.get("ranges")
+    if not isinstance(raw_ranges, dict):
+        raise SpecError(f"{source}: needs a [ranges] table with tilt, height, incidence")
+    required = ("tilt", "height", "incidence")
+    _known(source + " [ranges]", raw_ranges, required, "range(s)")
+    ranges = {}
+    for key in required:
+        if key not in raw_ranges:
+            raise SpecError(f"{source}: ranges.{key} is missing")
+        ranges[key] = _interval(source, "ranges." + key, raw_ranges[key])
+
+    penalty = data.get("penalty", {})
+    if not isinstance(penalty, dict):
+        raise SpecError(f"{source}: [penalty] must be a table")
+    _known(source + " [penalty]", penalty, ("exponent", "kappa", "weights"), "key(s)")
+    exponent = _number(source, "penalty.exponent", penalty.get("exponent", 1.0), positive=True)
+    kappa = _number(source, "penalty.kappa", penalty.get("kappa", 0.1), positive=True)
+    if kappa >= 1.0:
+        raise SpecError(f"{source}: penalty.kappa = {kappa!r}: must be in (0, 1) half-widths")
+    raw_weights = penalty.get("weights", {})
+    if not isinstance(raw_weights, dict):
+        raise SpecError(f"{source}: penalty.weights must be a table")
+    _known(source + " penalty.weights", raw_weights, PENALTY_TERMS, "term(s)")
+    weights = {k: _number(source, f"penalty.weights.{k}", v) for k, v in raw_weights.items()}
+    for k, v in weights.items():
+        if v < 0:
+            raise SpecError(f"{source}: penalty.weights.{k} = {v!r}: must be >= 0")
+
+    stance = data.get("stance", {})
+    if not isinstance(stance, dict):
+        raise SpecError(f"{source}: [stance] must be a table")
+    _known(source + " [stance]", stance, ("initial_tilt",), "key(s)")
+    initial_tilt = _number(source, "stance.initial_tilt", stance.get("initial_tilt", 0.0))
+
+    return Spec(base=base, chassis_frame=chassis, feet=tuple(feet), legs=tuple(legs),
+                ranges=ranges, exponent=exponent, kappa=kappa, weights=weights,
+                foot_pitch=foot_pitch, initial_tilt=initial_tilt, urdf=urdf, path=path)
+
+
+def load_spec(path: str | Path) -> Spec:
+    """Read and validate a spec file."""
+    path = Path(path)
+    if not path.is_file():
+        raise SpecError(f"spec file {str(path)!r} does not exist")
+    try:
+        data = tomllib.loads(path.read_text())
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise SpecError(f"spec file {str(path)!r} is not valid TOML: {exc}") from exc
+    return parse_spec(data, source=str(path), path=path.resolve())

@@ -1,0 +1,77 @@
+"""A standing configuration computed from the spec: feet flat on the ground.
+
+From the nominal posture (every joint at the centre of its sector, the base above
+the origin), a Gauss-Newton iteration puts every foot on the ground at the x (and y)
+it has in the nominal posture, holds the chassis tilt at the value asked for, and
+among the configurations that do so takes the one nearest the nominal posture.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import InputError, ScenarioError
+from .robot import Robot
+from .state import compute_state
+
+__all__ = ["stance", "ground_task"]
+
+
+def ground_task(robot: Robot, feet_xy: np.ndarray, ground: float = 0.0) -> np.ndarray:
+    """The task vector of feet at (x[, y]) on the ground z = *ground*, soles flat."""
+    rows: list[float] = []
+    for xy in np.atleast_2d(feet_xy):
+        if robot.planar:
+            rows += [float(xy[0]), ground]
+            if robot.spec.foot_pitch:
+                rows.append(0.0)
+        else:
+            rows += [float(xy[0]), float(xy[1]), ground]
+    return np.array(rows)
+
+
+def stance(robot: Robot, tilt: float | np.ndarray | None = None, ground: float = 0.0,
+           iterations: int = 200, tolerance: float = 1e-12) -> np.ndarray:
+    """A configuration with the feet on the ground and the chassis at *tilt* [rad].
+
+    *tilt* defaults to the spec's ``stance.initial_tilt``; for 3D robots it is
+    (roll, pitch) or one number for the pitch alone.
+    """
+    q_nominal = robot.neutral()
+    state = compute_state(robot, q_nominal)
+    k = len(state.tilt)
+    tilt_target = np.zeros(k)
+    if tilt is None:
+        tilt_target[-1] = robot.spec.initial_tilt
+    else:
+        given = np.atleast_1d(np.asarray(tilt, dtype=float))
+        if given.size not in (1, k) or not np.all(np.isfinite(given)):
+            raise InputError(f"stance tilt {tilt!r}: need one finite pitch or {k} finite angles")
+        tilt_target[k - given.size:] = given
+    # Lower the base so that the feet touch the ground, then iterate.
+    q = q_nominal.copy()
+    z_index = 1 if robot.planar else 2
+    q[z_index] -= state.feet_position[:, 2].mean() - ground
+    q_nominal = q.copy()
+    target = np.concatenate([ground_task(robot, state.feet_position[:, :2], ground), tilt_target])
+    for _ in range(iterations):
+        state = compute_state(robot, q)
+        f = np.concatenate([state.task, state.tilt])
+        J = np.vstack([state.task_jacobian, state.tilt_jacobian])
+        e = target - f
+        if np.max(np.abs(e)) < tolerance:
+            break
+        Jp = np.linalg.pinv(J)
+        pull = robot.difference(q, q_nominal)
+        dq = Jp @ e + 0.5 * (pull - Jp @ (J @ pull))
+        q = robot.integrate(q, dq)
+    else:
+        raise ScenarioError(
+            f"{robot.model.name}: no stance with the feet on the ground z = {ground} and the chassis "
+            f"tilt at {tilt_target.tolist()} rad (residual {np.max(np.abs(e)):.3g}); the feet cannot "
+            "reach the ground from the nominal posture")
+    outside = (q[robot.actuated_q] < robot.joint_lower) | (q[robot.actuated_q] > robot.joint_upper)
+    if np.any(outside):
+        names = [robot.model.names[int(j)] for j in np.flatnonzero(outside) + 2]
+        raise ScenarioError(f"{robot.model.name}: the stance needs joints {names} outside their sectors")
+    return q
