@@ -4,7 +4,8 @@ A spec is a TOML file beside the URDF, with the same stem (``planar_biped.urdf``
 ``planar_biped.toml``). Format 1::
 
     format = 1
-    urdf = "planar_biped.urdf"      # optional: URDF path, relative to this file
+    urdf = "planar_biped.urdf"      # optional: URDF path, relative to this file, or
+                                    # "example-robot-data://solo_description/robots/solo12.urdf"
     base = "planar"                 # "planar" (x, z, pitch about y) or "free_flyer"
     chassis_frame = "chassis"
 
@@ -115,6 +116,10 @@ class Spec:
         """The URDF the spec names, resolved against the spec file's folder."""
         if self.urdf is None:
             return None
+        from .erd import SCHEME, resolve
+
+        if self.urdf.startswith(SCHEME):
+            return resolve(self.urdf)
         p = Path(self.urdf)
         if not p.is_absolute() and self.path is not None:
             p = self.path.parent / p

@@ -1,0 +1,23 @@
+"""Scenarios: complete runs of the law that produce a run log.
+
+``SCENARIOS`` maps each name the command line accepts to its function.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from ..errors import ScenarioError
+from ..runlog import RunLog
+from .step_prep import step_prep
+
+__all__ = ["SCENARIOS", "get_scenario", "step_prep"]
+
+SCENARIOS: dict[str, Callable[..., RunLog]] = {"step-prep": step_prep}
+
+
+def get_scenario(name: str) -> Callable[..., RunLog]:
+    try:
+        return SCENARIOS[name]
+    except KeyError:
+        raise ScenarioError(f"unknown scenario {name!r}; valid: {sorted(SCENARIOS)}") from None
