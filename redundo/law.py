@@ -12,13 +12,16 @@ N a basis of ker J, N_W+ = (N^T W N)^-1 N^T W (eq. 9) and g = grad V(q_k):
 
 The two agree whenever no hard bound (joint limits, |dq| <= max_step) is active.
 
-**Step control**, shared by both solvers so that they remain one law: the gain is
-capped so that the null-space step ``zeta * P g`` (P = N N_W+ W^-1) moves no
-coordinate more than ``max_null_step``; then a backtracking (Armijo) line search on V
-halves zeta until V(q_k+1) <= V(q_k) + g^T dq_T + c g^T (dq - dq_T), where dq_T = J_W+ J dq is
-the part of dq that moves the task (whose own first-order effect on V the gain cannot
-undo); a change of V below its floating-point resolution is accepted. The gain that was accepted is tried
-again, doubled, at the next step (never above ``zeta``).
+**Step control**, shared by both solvers so that they remain one law. Along the
+null-space descent direction d = -P g (P = N N_W+ W^-1), the gain is the minimiser of
+the Gauss-Newton model of V, zeta* = g^T P g / (d^T H_GN d) with
+H_GN = sum w_i V''(s_i) ds_i ds_i^T, capped by ``zeta`` and so that the null-space step
+``zeta * d`` moves no coordinate more than ``max_null_step``. The gain is a continuous
+function of q, so the two solvers, whose steps differ by the QP's tolerance, take the
+same decisions. A backtracking safeguard halves zeta while
+V(q_k+1) > V(q_k) + g^T dq_T + c g^T (dq - dq_T), where dq_T = J_W+ J dq is the part of
+dq that moves the task (whose own first-order effect on V the gain cannot undo); a
+change of V below its floating-point resolution is accepted.
 
 **Degraded steps**: when the smallest singular value of J falls below ``sigma_min``
 (a target at the edge of reach, a singular leg), the task is solved by damped least
@@ -71,8 +74,10 @@ class LawParameters:
     """largest step gain zeta (eq. 10) > 0."""
     weights: tuple[float, ...] | None = None
     """diagonal of W (nv entries, > 0); None: identity."""
-    max_null_step: float = 0.02
+    max_null_step: float = 0.01
     """cap on any coordinate of the null-space step per inner step."""
+    gain_safety: float = 1.5
+    """gain = gain_safety / trace(P H_GN), in (0, 2): below 2 / (largest curvature)."""
     armijo: float = 1e-4
     """sufficient-decrease constant of the line search, in (0, 1)."""
     max_backtracks: int = 30
@@ -95,6 +100,8 @@ class LawParameters:
 
         for name in ("zeta", "max_null_step", "sigma_min", "damping", "eps_abs"):
             positive(name, getattr(self, name))
+        if not 0 < self.gain_safety < 2:
+            raise InputError(f"law parameter gain_safety = {self.gain_safety!r}: must be in (0, 2)")
         if not 0 < self.armijo < 1:
             raise InputError(f"law parameter armijo = {self.armijo!r}: must be in (0, 1)")
         if not isinstance(self.max_backtracks, int) or self.max_backtracks < 0:
@@ -149,6 +156,13 @@ class Analysis:
     """J_W+ e (or its damped version)."""
     null_direction: np.ndarray
     """-P g: the null-space descent direction (dq = task_step + zeta * null_direction)."""
+
+    def projector(self) -> np.ndarray:
+        """P = N N_W+ W^-1 = W^-1 - J_W+ J W^-1 (damped like the task step), (nv, nv)."""
+        J, winv = self.jacobian, 1.0 / self.weights
+        M = (J * winv) @ J.T + self.damping * np.eye(J.shape[0])
+        JWinv = J * winv
+        return np.diag(winv) - JWinv.T @ np.linalg.solve(M, JWinv)
 
     def range_part(self, dq: np.ndarray) -> np.ndarray:
         """J_W+ J dq: the part of *dq* that moves the task (damped like the task step)."""
@@ -245,11 +259,6 @@ class RedundancyLaw:
             raise InputError(f"the feet task has {m} rows for nv = {n}: no redundancy left")
         self._qp_eq = _ProxQP(n, m, self.parameters.eps_abs)
         self._qp_damped = _ProxQP(n, 0, self.parameters.eps_abs)
-        self._gain = self.parameters.zeta
-
-    def reset(self) -> None:
-        """Forget the step control's memory of the last accepted gain."""
-        self._gain = self.parameters.zeta
 
     # ------------------------------------------------------------------ shared
     def analyse(self, state: KinematicState, target: Target, penalty: PenaltyValue) -> Analysis:
@@ -273,6 +282,19 @@ class RedundancyLaw:
         wg = winv * g
         null_direction = -(wg - winv * (J.T @ np.linalg.solve(M, J @ wg)))
         return Analysis(e, J, g, self.weights, sigma_min, damping, task_step, null_direction)
+
+    def gain(self, analysis: Analysis, penalty: PenaltyValue) -> float:
+        """The step control's gain at this configuration (before any backtracking)."""
+        p = self.parameters
+        d = analysis.null_direction
+        zeta = p.zeta
+        bound = penalty.projected_curvature_bound(analysis.projector())
+        if bound > 0:
+            zeta = min(zeta, p.gain_safety / bound)
+        largest = float(np.max(np.abs(d))) if d.size else 0.0
+        if largest * zeta > p.max_null_step:
+            zeta = p.max_null_step / largest
+        return zeta
 
     # ---------------------------------------------------------------- solvers
     def solve_closed_form(self, analysis: Analysis, zeta: float) -> np.ndarray:
@@ -349,10 +371,7 @@ class RedundancyLaw:
         analysis = self.analyse(state, target, penalty)
         q = state.q
         feet_error = state.feet_error(target.task, robot)
-        null_norm_inf = float(np.max(np.abs(analysis.null_direction))) if robot.nv else 0.0
-        zeta = min(p.zeta, 2.0 * self._gain)
-        if null_norm_inf * zeta > p.max_null_step:
-            zeta = p.max_null_step / null_norm_inf
+        zeta = self.gain(analysis, penalty)
         backtracks = 0
         while True:
             dq, status = self.solve(analysis, zeta, q)
@@ -387,8 +406,6 @@ class RedundancyLaw:
                 break
             zeta *= 0.5
             backtracks += 1
-        if zeta > 0:
-            self._gain = zeta
         return StepResult(
             q=q, dq=dq, q_next=next_q, task_error=analysis.error, feet_error=feet_error,
             penalty=penalty, null_gradient=analysis.null_gradient, zeta=zeta, status=status,

@@ -32,6 +32,23 @@ class PenaltyValue:
     """dV/dq in the tangent space (nv)."""
     s: np.ndarray
     """every normalised inequality value, constraint by constraint."""
+    s_jacobian: np.ndarray
+    """ds/dq of every inequality, (len(s), nv)."""
+    s_curvature: np.ndarray
+    """weighted d2V/ds2 of every inequality."""
+
+    def projected_curvature_bound(self, projector: np.ndarray) -> float:
+        """trace(P H_GN) >= the largest eigenvalue of V's Gauss-Newton Hessian in P's range.
+
+        H_GN = sum w V''(s) ds ds^T; *projector* is P (nv, nv), symmetric positive semidefinite.
+        """
+        ds = self.s_jacobian
+        return float(np.einsum("i,ij,ij->", self.s_curvature, ds @ projector, ds))
+
+    def curvature(self, direction: np.ndarray) -> float:
+        """Gauss-Newton curvature of V along *direction*: sum w V''(s) (ds/dq . d)^2."""
+        slope = self.s_jacobian @ direction
+        return float(self.s_curvature @ (slope * slope))
 
 
 class Objective:
@@ -63,7 +80,7 @@ class Objective:
         s = np.concatenate(values)
         ds = np.vstack(jacobians)
         w = np.concatenate(weights)
-        v, dv, _ = self.penalty(s)
+        v, dv, d2v = self.penalty(s)
         v = w * v
         gradient = ds.T @ (w * dv)
         terms = dict.fromkeys(self.terms, 0.0)
@@ -71,7 +88,7 @@ class Objective:
         for term, n in term_of:
             terms[term] += float(v[start:start + n].sum())
             start += n
-        return PenaltyValue(float(v.sum()), terms, gradient, s)
+        return PenaltyValue(float(v.sum()), terms, gradient, s, ds, w * d2v)
 
 
 def default_objective(robot: Robot) -> Objective:
