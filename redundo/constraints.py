@@ -25,7 +25,10 @@ __all__ = [
 
 
 class Constraint(Protocol):
-    term: str
+    @property
+    def term(self) -> str:
+        """Name of the penalty term this constraint feeds."""
+        ...
 
     def evaluate(self, state: KinematicState, support: SupportRegion) -> tuple[np.ndarray, np.ndarray]:
         ...

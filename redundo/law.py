@@ -51,7 +51,7 @@ __all__ = ["StepStatus", "LawParameters", "Target", "StepResult", "Analysis", "R
 SOLVERS = ("qp", "law")
 
 
-class StepStatus(str, enum.Enum):
+class StepStatus(enum.StrEnum):
     """What happened in one step (the ``status`` of a run log's step)."""
 
     OK = "ok"
@@ -331,7 +331,8 @@ class RedundancyLaw:
         ub = np.maximum(ub, 0.0)
         return lb, ub
 
-    def solve_qp(self, analysis: Analysis, zeta: float, q: np.ndarray) -> tuple[np.ndarray | None, StepStatus]:
+    def solve_qp(self, analysis: Analysis, zeta: float,
+                 q: np.ndarray) -> tuple[np.ndarray | None, StepStatus]:
         """The QP of one step with ProxSuite; None if no solver answer is usable."""
         J, e, g = analysis.jacobian, analysis.error, analysis.gradient
         lb, ub = self._bounds(q)
@@ -352,7 +353,8 @@ class RedundancyLaw:
             status = StepStatus.BOUND_ACTIVE
         return x, status
 
-    def solve(self, analysis: Analysis, zeta: float, q: np.ndarray) -> tuple[np.ndarray | None, StepStatus]:
+    def solve(self, analysis: Analysis, zeta: float,
+              q: np.ndarray) -> tuple[np.ndarray | None, StepStatus]:
         """dq for a given gain with this law's solver."""
         if self.solver == "law":
             dq = self.solve_closed_form(analysis, zeta)

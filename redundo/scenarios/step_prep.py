@@ -29,7 +29,8 @@ def ranges_of(robot: Robot) -> dict[str, object]:
     names = list(robot.model.names)
     ranges["joints"] = {
         names[robot.model.joints[j].id]: [float(lo), float(hi)]
-        for j, lo, hi in zip(range(2, robot.model.njoints), robot.joint_lower, robot.joint_upper)
+        for j, lo, hi in zip(range(2, robot.model.njoints), robot.joint_lower, robot.joint_upper,
+                             strict=True)
     }
     return ranges
 
