@@ -11,11 +11,12 @@ done (bad URDF, spec or input: the message says which value and what is valid),
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
 from . import __version__
-from .errors import RedundoError
+from .errors import InputError, RedundoError
 from .law import SOLVERS, LawParameters
 
 __all__ = ["main", "build_parser"]
@@ -63,12 +64,32 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def check_output(path: Path | None, what: str, suffixes: tuple[str, ...] | None = None) -> None:
+    """Refuse an output path before the run, so that no run is done for nothing."""
+    if path is None:
+        return
+    if path.is_dir():
+        raise InputError(f"{what} {str(path)!r} is a folder; give a file path")
+    if suffixes is not None and path.suffix.lower().lstrip(".") not in suffixes:
+        raise InputError(f"{what} {str(path)!r}: unknown suffix {path.suffix!r}; valid: "
+                         + ", ".join("." + s for s in suffixes))
+    parent = path.parent if str(path.parent) else Path(".")
+    existing = parent
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir() or not os.access(existing, os.W_OK):
+        raise InputError(f"{what} {str(path)!r}: cannot write into {str(existing)!r}")
+
+
 def _simulate(args: argparse.Namespace) -> int:
     from . import runlog
+    from .plots import FIGURE_SUFFIXES
     from .robot import load_robot
     from .scenarios import get_scenario
     from .summary import summarise
 
+    check_output(args.out, "--out")
+    check_output(args.plot, "--plot", FIGURE_SUFFIXES)
     scenario = get_scenario(args.scenario)
     robot = load_robot(args.urdf, args.spec)
     log = scenario(robot, solver=args.solver, steps=args.steps,
@@ -92,6 +113,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.handler(args))
     except RedundoError as exc:
+        print(f"redundo: error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:  # a file that could not be written after all (disk full, ...)
         print(f"redundo: error: {exc}", file=sys.stderr)
         return 1
 

@@ -100,6 +100,10 @@ class LawParameters:
 
         for name in ("zeta", "max_null_step", "sigma_min", "damping", "eps_abs"):
             positive(name, getattr(self, name))
+        for name in ("gain_safety", "armijo"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise InputError(f"law parameter {name} = {value!r}: must be a number")
         if not 0 < self.gain_safety < 2:
             raise InputError(f"law parameter gain_safety = {self.gain_safety!r}: must be in (0, 2)")
         if not 0 < self.armijo < 1:

@@ -16,7 +16,9 @@ import pinocchio as pin
 from .robot import Robot
 from .runlog import RunLog
 
-__all__ = ["plot_run", "posture_segments"]
+__all__ = ["plot_run", "posture_segments", "FIGURE_SUFFIXES"]
+
+FIGURE_SUFFIXES = ("png", "svg", "pdf")
 
 
 def posture_segments(robot: Robot, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:

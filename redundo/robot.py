@@ -166,6 +166,7 @@ class Robot:
             raise URDFError(f"URDF file {str(urdf_path)!r} cannot be read: {exc}") from exc
         if "<robot" not in text:
             raise URDFError(f"URDF file {str(urdf_path)!r} has no <robot> element")
+        _check_masses(urdf_path, text)
         try:
             model = pin.buildModelFromUrdf(str(urdf_path), _base_joint(spec_obj.base))
         except (RuntimeError, ValueError) as exc:
@@ -210,6 +211,30 @@ class Robot:
         return (f"{self.model.name}: nq={self.nq}, nv={self.nv}, base={self.spec.base}, "
                 f"feet={list(self.spec.foot_names)}, legs={[leg.name for leg in self.legs]}, "
                 f"mass={self.total_mass:.3f} kg")
+
+
+def _check_masses(urdf_path: Path, text: str) -> None:
+    """Refuse non-finite or negative masses before urdfdom silently drops them (it reads
+    ``nan`` as no inertial at all, i.e. a massless link)."""
+    import xml.etree.ElementTree as ET
+
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise URDFError(f"URDF file {str(urdf_path)!r} cannot be parsed (not well-formed XML): "
+                        f"{exc}") from exc
+    for link in root.iter("link"):
+        mass = link.find("inertial/mass")
+        if mass is None:
+            continue
+        raw = mass.get("value")
+        try:
+            value = float(raw) if raw is not None else math.nan
+        except ValueError:
+            value = math.nan
+        if not math.isfinite(value) or value < 0:
+            raise URDFError(f"{urdf_path.name}: link {link.get('name')!r} has mass {raw!r}; "
+                            "masses must be finite numbers >= 0 [kg]")
 
 
 def load_robot(urdf: str | Path | None = None, spec: str | Path | Spec | None = None) -> Robot:
