@@ -14,6 +14,7 @@ from typing import Protocol
 
 import numpy as np
 
+from .gait.terrain import Terrain
 from .robot import Robot
 from .state import KinematicState
 from .support import SupportRegion
@@ -21,6 +22,7 @@ from .support import SupportRegion
 __all__ = [
     "Constraint", "interval_rows", "CenterOfMassInSupport", "ChassisTilt", "ChassisHeight",
     "JointSectors", "LegIncidence", "default_constraints", "leg_incidence",
+    "ChassisCenterOfMassInSupport", "TerrainClearance", "leg_points",
 ]
 
 
@@ -54,6 +56,17 @@ class CenterOfMassInSupport:
 
     def evaluate(self, state: KinematicState, support: SupportRegion) -> tuple[np.ndarray, np.ndarray]:
         return support.inequalities(state.com, state.com_jacobian)
+
+
+@dataclass(frozen=True)
+class ChassisCenterOfMassInSupport:
+    """The chassis CoM alone inside the support region: the massless-leg assumption that
+    the paper criticises, kept for comparison."""
+
+    term: str = "com"
+
+    def evaluate(self, state: KinematicState, support: SupportRegion) -> tuple[np.ndarray, np.ndarray]:
+        return support.inequalities(state.chassis_com, state.chassis_com_jacobian)
 
 
 @dataclass(frozen=True)
@@ -147,3 +160,38 @@ def default_constraints(robot: Robot) -> list[Constraint]:
         JointSectors(robot.joint_lower, robot.joint_upper, robot.actuated_q, robot.actuated_v, robot.nv),
         LegIncidence(robot, *ranges["incidence"]),
     ]
+
+
+def leg_points(state: KinematicState, robot: Robot) -> tuple[np.ndarray, np.ndarray]:
+    """Points along every leg that must stay off the terrain, and their Jacobians.
+
+    Each leg's joint origins and the middle of each of its links (the last link's
+    from its joint to the foot point); the foot point itself touches the ground and is
+    tracked by the task. Returns (n, 3) and (n, 3, nv).
+    """
+    points, jacobians = [], []
+    for leg in robot.legs:
+        chain = [(state.joints_position[j - 2], state.joints_jacobian[j - 2]) for j in leg.joint_ids]
+        chain.append((state.feet_position[leg.foot], state.feet_jacobian[leg.foot, :3]))
+        for (pa, ja), (pb, jb) in zip(chain[:-1], chain[1:], strict=True):
+            points += [pa, 0.5 * (pa + pb)]  # rigid link: the midpoint's Jacobian is the mean
+            jacobians += [ja, 0.5 * (ja + jb)]
+    return np.array(points), np.array(jacobians)
+
+
+@dataclass(frozen=True)
+class TerrainClearance:
+    """No leg point inside the terrain: d(p) >= 0 for each point and each convex piece,
+    normalised by *scale* [m] (s = -d / scale)."""
+
+    robot: Robot
+    terrain: Terrain
+    scale: float = 0.05
+    term: str = "terrain"
+
+    def evaluate(self, state: KinematicState, support: SupportRegion) -> tuple[np.ndarray, np.ndarray]:
+        points, jacobians = leg_points(state, self.robot)
+        d, grad = self.terrain.distances(points)
+        s = -d.reshape(-1) / self.scale
+        ds = -np.einsum("npk,nkv->npv", grad, jacobians).reshape(-1, self.robot.nv) / self.scale
+        return s, ds

@@ -21,7 +21,9 @@ function of q, so the two solvers, whose steps differ by the QP's tolerance, tak
 same decisions. A backtracking safeguard halves zeta while
 V(q_k+1) > V(q_k) + g^T dq_T + c g^T (dq - dq_T), where dq_T = J_W+ J dq is the part of
 dq that moves the task (whose own first-order effect on V the gain cannot undo); a
-change of V below its floating-point resolution is accepted.
+change of V below its floating-point resolution is accepted. When the first-order
+allowance for the task motion rejects a step, the task-only step (zeta = 0) is
+evaluated once and the null-space part must do better than it.
 
 **Degraded steps**: when the smallest singular value of J falls below ``sigma_min``
 (a target at the edge of reach, a singular leg), the task is solved by damped least
@@ -33,6 +35,7 @@ gives dq = 0 and status ``solver_failed``: never a NaN in q.
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 from dataclasses import dataclass, field
 
@@ -205,6 +208,31 @@ class StepResult:
     next_penalty: PenaltyValue = field(repr=False)
 
 
+@dataclass(frozen=True)
+class _Trial:
+    """A candidate step and what it leads to."""
+
+    dq: np.ndarray
+    status: StepStatus
+    q: np.ndarray
+    state: KinematicState
+    penalty: PenaltyValue
+
+
+def _kkt(H: np.ndarray, g: np.ndarray, A: np.ndarray | None, b: np.ndarray | None) -> np.ndarray | None:
+    """argmin 1/2 x^T H x + g^T x s.t. A x = b, without bounds (None if singular)."""
+    n = len(g)
+    try:
+        if A is None or b is None:
+            return np.linalg.solve(H, -g)
+        m = A.shape[0]
+        K = np.block([[H, A.T], [A, np.zeros((m, m))]])
+        x = np.linalg.solve(K, np.concatenate([-g, b]))[:n]
+    except np.linalg.LinAlgError:
+        return None
+    return x if np.all(np.isfinite(x)) else None
+
+
 class _ProxQP:
     """A reused, warm-started dense ProxSuite problem of fixed size."""
 
@@ -213,7 +241,9 @@ class _ProxQP:
         self.qp = proxqp.dense.QP(n, n_eq, 0, True)
         s = self.qp.settings
         s.eps_abs = eps_abs
-        s.eps_rel = 0.0
+        # Relative to the data's norms, for steps where |zeta g| is large: eps_abs alone is out
+        # of double precision's reach there and the solver would stop at max_iter.
+        s.eps_rel = 1e-13
         # Its default 1e-4 has reported feasible problems with a large linear term as infeasible.
         s.eps_primal_inf = 1e-8
         s.eps_dual_inf = 1e-8
@@ -232,11 +262,17 @@ class _ProxQP:
         self.qp.solve()
         status = self.qp.results.info.status
         x = np.array(self.qp.results.x)
-        if status != proxqp.QPSolverOutput.PROXQP_SOLVED or not np.all(np.isfinite(x)):
-            # Do not warm start the next problem from a failed answer.
-            self.initialised = False
-            return None, str(status).rsplit(".", 1)[-1]
-        return x, "PROXQP_SOLVED"
+        if status == proxqp.QPSolverOutput.PROXQP_SOLVED and np.all(np.isfinite(x)):
+            return x, "PROXQP_SOLVED"
+        # Do not warm start the next problem from a failed answer.
+        self.initialised = False
+        # With |g| large, eps_abs can be out of double precision's reach and ProxSuite stops
+        # at max_iter. If the minimiser without the bounds satisfies them, it is the QP's
+        # solution (the problem is convex): take it, computed exactly from the KKT system.
+        exact = _kkt(H, g, A, b)
+        if exact is not None and np.all(exact >= lb) and np.all(exact <= ub):
+            return exact, "KKT"
+        return None, str(status).rsplit(".", 1)[-1]
 
 
 class RedundancyLaw:
@@ -368,6 +404,15 @@ class RedundancyLaw:
         return self.solve_qp(analysis, zeta, q)
 
     # ------------------------------------------------------------------- step
+    def _trial(self, analysis: Analysis, zeta: float, state: KinematicState,
+               target: Target) -> _Trial | None:
+        dq, status = self.solve(analysis, zeta, state.q)
+        if dq is None:
+            return None
+        q = self.robot.integrate(state.q, dq)
+        next_state = compute_state(self.robot, q)
+        return _Trial(dq, status, q, next_state, self.objective.evaluate(next_state, target.support))
+
     def step(self, state: KinematicState, target: Target,
              penalty: PenaltyValue | None = None) -> StepResult:
         """One step of the law from *state* towards *target*, with step control."""
@@ -379,39 +424,37 @@ class RedundancyLaw:
         feet_error = state.feet_error(target.task, robot)
         zeta = self.gain(analysis, penalty)
         backtracks = 0
-        while True:
-            dq, status = self.solve(analysis, zeta, q)
-            if dq is None:
-                dq = np.zeros(robot.nv)
-                next_q = q.copy()
-                next_state, next_penalty = state, penalty
+        resolution = 64.0 * np.finfo(float).eps * abs(penalty.total)
+        trial = self._trial(analysis, zeta, state, target)
+        reference: _Trial | None = None  # the task-only step, evaluated on a first rejection
+        while trial is not None:
+            # Sufficient decrease asked of the null-space part of dq only: first against the
+            # first-order effect of the task motion J_W+ J dq, and if that rejects the step,
+            # against the true V of the task-only step (the gain cannot undo the task's own
+            # second-order effect). Changes below V's floating-point resolution are accepted.
+            predicted_task = float(analysis.gradient @ analysis.range_part(trial.dq))
+            predicted_null = float(analysis.gradient @ trial.dq) - predicted_task
+            baseline = penalty.total + predicted_task if reference is None else reference.penalty.total
+            if (predicted_null >= 0.0
+                    or trial.penalty.total <= baseline + p.armijo * predicted_null + resolution):
                 break
-            next_q = robot.integrate(q, dq)
-            next_state = compute_state(robot, next_q)
-            next_penalty = self.objective.evaluate(next_state, target.support)
-            # Sufficient decrease asked of the null-space part of dq only: the first-order
-            # effect on V of the task motion J_W+ J dq is allowed (the gain cannot undo it),
-            # and so are changes below V's floating-point resolution.
-            predicted_task = float(analysis.gradient @ analysis.range_part(dq))
-            predicted_null = float(analysis.gradient @ dq) - predicted_task
-            resolution = 64.0 * np.finfo(float).eps * abs(penalty.total)
-            if (predicted_null >= 0.0 or next_penalty.total
-                    <= penalty.total + predicted_task + p.armijo * predicted_null + resolution):
-                break
+            if reference is None:
+                reference = self._trial(analysis, 0.0, state, target)
+                if reference is not None:
+                    continue  # test the same gain against the true task-only step
             if backtracks >= p.max_backtracks:
                 zeta = 0.0
-                dq, status = self.solve(analysis, 0.0, q)
-                if dq is None:
-                    dq = np.zeros(robot.nv)
-                    status = StepStatus.SOLVER_FAILED
-                elif status in (StepStatus.OK, StepStatus.BOUND_ACTIVE):
-                    status = StepStatus.LINE_SEARCH_FAILED
-                next_q = robot.integrate(q, dq)
-                next_state = compute_state(robot, next_q)
-                next_penalty = self.objective.evaluate(next_state, target.support)
+                trial = reference
+                if trial is not None and trial.status in (StepStatus.OK, StepStatus.BOUND_ACTIVE):
+                    trial = dataclasses.replace(trial, status=StepStatus.LINE_SEARCH_FAILED)
                 break
             zeta *= 0.5
             backtracks += 1
+            trial = self._trial(analysis, zeta, state, target)
+        if trial is None:
+            trial = _Trial(np.zeros(robot.nv), StepStatus.SOLVER_FAILED, q.copy(), state, penalty)
+        dq, status, next_q = trial.dq, trial.status, trial.q
+        next_state, next_penalty = trial.state, trial.penalty
         return StepResult(
             q=q, dq=dq, q_next=next_q, task_error=analysis.error, feet_error=feet_error,
             penalty=penalty, null_gradient=analysis.null_gradient, zeta=zeta, status=status,

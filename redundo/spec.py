@@ -54,7 +54,7 @@ __all__ = ["Sole", "Foot", "Leg", "Spec", "load_spec", "parse_spec", "PENALTY_TE
 FORMAT = 1
 BASE_KINDS = ("planar", "free_flyer")
 SOLE_KINDS = ("segment", "rectangle", "point")
-PENALTY_TERMS = ("com", "tilt", "height", "joints", "incidence")
+PENALTY_TERMS = ("com", "tilt", "height", "joints", "incidence", "terrain")
 
 
 @dataclass(frozen=True)

@@ -31,11 +31,13 @@ def ground_task(robot: Robot, feet_xy: np.ndarray, ground: float = 0.0) -> np.nd
 
 
 def stance(robot: Robot, tilt: float | np.ndarray | None = None, ground: float = 0.0,
-           iterations: int = 200, tolerance: float = 1e-12) -> np.ndarray:
+           iterations: int = 200, tolerance: float = 1e-12,
+           feet: np.ndarray | None = None) -> np.ndarray:
     """A configuration with the feet on the ground and the chassis at *tilt* [rad].
 
     *tilt* defaults to the spec's ``stance.initial_tilt``; for 3D robots it is
-    (roll, pitch) or one number for the pitch alone.
+    (roll, pitch) or one number for the pitch alone. *feet* (nfeet, 3) puts the feet at
+    given world positions instead of under the nominal posture on z = *ground*.
     """
     q_nominal = robot.neutral()
     state = compute_state(robot, q_nominal)
@@ -53,7 +55,19 @@ def stance(robot: Robot, tilt: float | np.ndarray | None = None, ground: float =
     z_index = 1 if robot.planar else 2
     q[z_index] -= state.feet_position[:, 2].mean() - ground
     q_nominal = q.copy()
-    target = np.concatenate([ground_task(robot, state.feet_position[:, :2], ground), tilt_target])
+    if feet is None:
+        feet_task = ground_task(robot, state.feet_position[:, :2], ground)
+    else:
+        feet = np.asarray(feet, dtype=float)
+        if feet.shape != (len(robot.feet_frames), 3) or not np.all(np.isfinite(feet)):
+            raise InputError(f"stance feet of shape {feet.shape}: need finite ({len(robot.feet_frames)}, 3)")
+        from .gait.trajectory import task_of
+
+        feet_task = task_of(robot.spec, feet)
+        q[0] += float(np.mean(feet[:, 0]) - np.mean(state.feet_position[:, 0]))
+        q[z_index] += float(np.mean(feet[:, 2]) - ground)
+        q_nominal = q.copy()
+    target = np.concatenate([feet_task, tilt_target])
     for _ in range(iterations):
         state = compute_state(robot, q)
         f = np.concatenate([state.task, state.tilt])

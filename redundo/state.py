@@ -56,6 +56,14 @@ class KinematicState:
     """(nlegs, 3) world position of each leg's first joint [m]."""
     hips_jacobian: np.ndarray
     """(nlegs, 3, nv)."""
+    joints_position: np.ndarray
+    """(njoints - 2, 3) world position of every joint after the base [m]."""
+    joints_jacobian: np.ndarray
+    """(njoints - 2, 3, nv)."""
+    chassis_com: np.ndarray
+    """(3,) centre of mass of the chassis body alone (the massless-leg model) [m]."""
+    chassis_com_jacobian: np.ndarray
+    """(3, nv)."""
     task: np.ndarray
     """f(q): the feet task, stacked per foot: (x, z[, pitch]) planar, (x, y, z) 3D."""
     task_jacobian: np.ndarray
@@ -134,6 +142,20 @@ def compute_state(robot: Robot, q: np.ndarray) -> KinematicState:
         hips_position[k] = data.oMf[leg.hip_frame].translation
         hips_jacobian[k] = pin.getFrameJacobian(model, data, leg.hip_frame, _LWA)[:3]
 
+    njoints = model.njoints - 2
+    joints_position = np.empty((njoints, 3))
+    joints_jacobian = np.empty((njoints, 3, robot.nv))
+    for k in range(njoints):
+        joints_position[k] = data.oMi[k + 2].translation
+        joints_jacobian[k] = pin.getJointJacobian(model, data, k + 2, _LWA)[:3]
+
+    # The chassis body's own centre of mass: the base joint's body (joint 1).
+    base_placement = data.oMi[1]
+    lever = base_placement.rotation @ model.inertias[1].lever
+    chassis_com = base_placement.translation + lever
+    base_jacobian = pin.getJointJacobian(model, data, 1, _LWA)
+    chassis_com_jacobian = base_jacobian[:3] - pin.skew(lever) @ base_jacobian[3:]
+
     if robot.planar:
         rows = []
         jac_rows = []
@@ -154,7 +176,9 @@ def compute_state(robot: Robot, q: np.ndarray) -> KinematicState:
         com=com, com_jacobian=com_jacobian, chassis_position=np.array(chassis.translation),
         chassis_rotation=np.array(chassis.rotation), tilt=tilt, tilt_jacobian=tilt_jacobian,
         height=height, height_jacobian=height_jacobian, hips_position=hips_position,
-        hips_jacobian=hips_jacobian, task=task, task_jacobian=task_jacobian)
+        hips_jacobian=hips_jacobian, joints_position=joints_position,
+        joints_jacobian=joints_jacobian, chassis_com=chassis_com,
+        chassis_com_jacobian=chassis_com_jacobian, task=task, task_jacobian=task_jacobian)
     for value in vars(state).values():
         if isinstance(value, np.ndarray):
             value.flags.writeable = False

@@ -19,7 +19,9 @@ from redundo.law import LawParameters
 from redundo.robot import load_robot
 from redundo.runlog import STATUSES, STEP_KEYS, RunLog
 from redundo.scenarios import step_prep
-from redundo.spec import PENALTY_TERMS
+
+# The terms of eq. 13 that step-prep uses (the gait adds "terrain").
+PENALTY_TERMS = ("com", "tilt", "height", "joints", "incidence")
 
 REPO = Path(__file__).resolve().parents[1]
 URDF = REPO / "urdf" / "planar_biped.urdf"

@@ -1,0 +1,105 @@
+"""Terrain as data: flat ground and steps along world x.
+
+The ground is at z = ``ground``; each :class:`Step` raises it by ``height`` from
+``x`` on (a staircase is several steps). The solid is a union of convex pieces (the
+half-plane under the ground and one quadrant per step), so the signed distance of a
+point to each piece is C^1 outside it: the terrain constraint takes one inequality per
+(point, piece), and their conjunction is the point being outside the union.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import InputError
+
+__all__ = ["Step", "Terrain"]
+
+
+@dataclass(frozen=True)
+class Step:
+    x: float
+    """x of the step's edge [m]."""
+    height: float
+    """rise of the ground from x on [m] (>= 0)."""
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.x, (int, float)) and math.isfinite(self.x)):
+            raise InputError(f"step x = {self.x!r}: must be a finite number [m]")
+        if not (isinstance(self.height, (int, float)) and math.isfinite(self.height)) or self.height < 0:
+            raise InputError(f"step height = {self.height!r}: must be a finite number >= 0 [m]")
+
+
+@dataclass(frozen=True)
+class Terrain:
+    ground: float = 0.0
+    steps: tuple[Step, ...] = field(default_factory=tuple)
+
+    def __post_init__(self) -> None:
+        if not math.isfinite(self.ground):
+            raise InputError(f"ground = {self.ground!r}: must be finite [m]")
+        xs = [s.x for s in self.steps]
+        if xs != sorted(xs):
+            raise InputError(f"steps at x = {xs}: must be given in increasing x")
+
+    def height_at(self, x: float) -> float:
+        """Ground height under x [m]."""
+        return self.ground + sum(s.height for s in self.steps if x >= s.x)
+
+    def highest_under(self, lo: float, hi: float) -> float:
+        """Highest ground height over [lo, hi] [m]."""
+        return self.ground + sum(s.height for s in self.steps if hi >= s.x)
+
+    def _tops(self) -> list[tuple[float, float]]:
+        """(edge x, top z) of each step's quadrant."""
+        tops, z = [], self.ground
+        for s in self.steps:
+            z += s.height
+            tops.append((s.x, z))
+        return tops
+
+    def distances(self, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Signed distances of points (n, 3) to each convex piece, > 0 outside, and their
+        gradients with respect to the points: (n, pieces) and (n, pieces, 3)."""
+        points = np.atleast_2d(points)
+        tops = [t for t in self._tops() if t[1] > self.ground]
+        n = len(points)
+        d = np.empty((n, 1 + len(tops)))
+        grad = np.zeros((n, 1 + len(tops), 3))
+        d[:, 0] = points[:, 2] - self.ground
+        grad[:, 0, 2] = 1.0
+        for j, (xe, top) in enumerate(tops, start=1):
+            for k, (x, _, z) in enumerate(points):
+                if x >= xe and z >= top:
+                    d[k, j], grad[k, j, 2] = z - top, 1.0
+                elif x < xe and z <= top:
+                    d[k, j], grad[k, j, 0] = xe - x, -1.0
+                elif x < xe:
+                    r = math.hypot(xe - x, z - top)
+                    d[k, j] = r
+                    grad[k, j, 0], grad[k, j, 2] = (x - xe) / r, (z - top) / r
+                else:  # inside the quadrant: distance to the nearer face, negative
+                    if top - z < x - xe:
+                        d[k, j], grad[k, j, 2] = z - top, 1.0
+                    else:
+                        d[k, j], grad[k, j, 0] = xe - x, -1.0
+        return d, grad
+
+    def clearance(self, points: np.ndarray) -> float:
+        """Smallest signed distance of the points to the terrain solid [m] (< 0: inside)."""
+        d, _ = self.distances(points)
+        return float(d.min(axis=1).min())
+
+    def to_dict(self) -> dict[str, object]:
+        return {"ground": self.ground, "steps": [{"x": s.x, "height": s.height} for s in self.steps]}
+
+    @classmethod
+    def flat(cls, ground: float = 0.0) -> Terrain:
+        return cls(ground)
+
+    @classmethod
+    def with_step(cls, x: float, height: float, ground: float = 0.0) -> Terrain:
+        return cls(ground, (Step(x, height),))

@@ -1,0 +1,284 @@
+"""Feet trajectories and their contact schedule, as data.
+
+A :class:`FeetTrajectory` is what a gait planner hands to redundo: for each sample
+``n``, a time ``t[n]`` [s], every foot's world position ``positions[n]`` (nfeet, 3) [m],
+the feet in contact with the ground (``contacts[n]``), the feet whose soles the CoM is
+to be over (``stance[n]``, a subset of the contacts) and a phase name.
+
+The CoM's target region of each sample (:func:`target_supports`): the hull of the
+stance soles; during a *transfer* (a run of samples in which the stance is a strict
+subset of the contacts, feet fixed), the region shrinks smoothly from the hull of all
+contact soles to the stance soles over the first ``shrink`` fraction of the run, so
+that the CoM is always inside the region it is asked to be in, and the region is always
+inside the physical support.
+
+Files (``redundo simulate --feet FILE``), validated on load:
+
+- CSV, one row per sample, a header row naming the columns ``t``, ``phase``,
+  ``contacts``, ``stance`` and, per foot, ``<foot>_x``, ``<foot>_z`` (planar robots) or
+  ``<foot>_x``, ``<foot>_y``, ``<foot>_z`` (3D robots); ``contacts`` and ``stance`` list
+  foot names separated by spaces or ``+``. ``stance`` may be left empty: the contacts.
+- JSON: ``{"format": 1, "kind": "redundo.feet", "feet": [names], "samples": [{"t": ..,
+  "phase": .., "contacts": [..], "stance": [..], "positions": {"left": [x, z], ..}}]}``.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..spec import Spec
+from ..support import Interval, SupportRegion, support_from_feet
+
+__all__ = ["FeetTrajectory", "minimum_jerk", "swing_profile", "target_supports", "read_feet_file",
+           "write_feet_csv", "task_of"]
+
+FORMAT = 1
+KIND = "redundo.feet"
+
+
+def minimum_jerk(s: np.ndarray | float) -> np.ndarray:
+    """10 s^3 - 15 s^4 + 6 s^5 on [0, 1], clipped: zero velocity and acceleration at both ends."""
+    x = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
+    return np.asarray(x * x * x * (10.0 + x * (-15.0 + 6.0 * x)))
+
+
+def swing_profile(p0: np.ndarray, p1: np.ndarray, apex: float, s: np.ndarray,
+                  lift: float = 0.2) -> np.ndarray:
+    """A swing foot's positions at phases s in [0, 1]: (len(s), 3).
+
+    The foot rises to z = *apex* at s = 1/2 and comes down to p1; it moves along x (and y)
+    only for s in [lift, 1 - lift], so that it leaves and reaches the ground vertically.
+    Every coordinate is C^2 with zero velocity at lift-off and touch-down.
+    """
+    p0, p1, s = np.asarray(p0, float), np.asarray(p1, float), np.asarray(s, float)
+    if not p0[2] <= apex >= p1[2]:
+        raise InputError(f"swing apex z = {apex!r} below an end (z0 = {p0[2]!r}, z1 = {p1[2]!r})")
+    out = np.empty((len(s), 3))
+    horizontal = minimum_jerk((s - lift) / (1.0 - 2.0 * lift))
+    out[:, :2] = p0[:2] + np.outer(horizontal, p1[:2] - p0[:2])
+    rise = minimum_jerk(2.0 * s)
+    fall = minimum_jerk(2.0 * s - 1.0)
+    out[:, 2] = np.where(s <= 0.5, p0[2] + (apex - p0[2]) * rise, apex + (p1[2] - apex) * fall)
+    return out
+
+
+@dataclass(frozen=True)
+class FeetTrajectory:
+    """Sampled feet targets with their contact schedule (see the module doc)."""
+
+    feet: tuple[str, ...]
+    t: np.ndarray
+    positions: np.ndarray
+    contacts: tuple[tuple[str, ...], ...]
+    stance: tuple[tuple[str, ...], ...]
+    phase: tuple[str, ...]
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.t, dtype=float)
+        positions = np.asarray(self.positions, dtype=float)
+        n = len(t)
+        if t.ndim != 1 or n == 0:
+            raise InputError(f"feet trajectory times of shape {t.shape}: need at least one sample")
+        if not np.all(np.isfinite(t)):
+            bad = int(np.flatnonzero(~np.isfinite(t))[0])
+            raise InputError(f"feet trajectory time t[{bad}] = {t[bad]!r}: must be finite")
+        if n > 1 and not np.all(np.diff(t) > 0):
+            bad = int(np.flatnonzero(np.diff(t) <= 0)[0])
+            raise InputError(f"feet trajectory times must increase: t[{bad}] = {t[bad]!r}, "
+                             f"t[{bad + 1}] = {t[bad + 1]!r}")
+        if positions.shape != (n, len(self.feet), 3):
+            raise InputError(f"feet positions of shape {positions.shape}: need ({n}, {len(self.feet)}, 3)")
+        if not np.all(np.isfinite(positions)):
+            bad = int(np.flatnonzero(~np.all(np.isfinite(positions), axis=(1, 2)))[0])
+            raise InputError(f"feet positions at sample {bad} (t = {t[bad]!r}) are not finite")
+        for name, column in (("contacts", self.contacts), ("stance", self.stance), ("phase", self.phase)):
+            if len(column) != n:
+                raise InputError(f"feet trajectory has {n} samples but {len(column)} {name}")
+        for k, (contacts, stance) in enumerate(zip(self.contacts, self.stance, strict=True)):
+            unknown = [f for f in (*contacts, *stance) if f not in self.feet]
+            if not contacts or not stance or unknown:
+                raise InputError(f"sample {k}: contacts {list(contacts)}, stance {list(stance)}: each "
+                                 f"must be a non-empty list of the feet {list(self.feet)}")
+            if not set(stance) <= set(contacts):
+                raise InputError(f"sample {k}: stance {list(stance)} must be among the contacts "
+                                 f"{list(contacts)}")
+        t.flags.writeable = False
+        positions.flags.writeable = False
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "positions", positions)
+
+    def __len__(self) -> int:
+        return len(self.t)
+
+    @classmethod
+    def concatenate(cls, parts: Sequence[FeetTrajectory]) -> FeetTrajectory:
+        return cls(parts[0].feet, np.concatenate([p.t for p in parts]),
+                   np.concatenate([p.positions for p in parts]),
+                   tuple(c for p in parts for c in p.contacts), tuple(s for p in parts for s in p.stance),
+                   tuple(ph for p in parts for ph in p.phase))
+
+
+def task_of(spec: Spec, positions: np.ndarray) -> np.ndarray:
+    """The feet task vector of world positions (nfeet, 3): (x, z[, 0]) per foot planar, (x, y, z) 3D."""
+    rows: list[float] = []
+    for p in positions:
+        if spec.base == "planar":
+            rows += [float(p[0]), float(p[2])]
+            if spec.foot_pitch:
+                rows.append(0.0)
+        else:
+            rows += [float(p[0]), float(p[1]), float(p[2])]
+    return np.array(rows)
+
+
+def _interpolate(a: SupportRegion, b: SupportRegion, w: float) -> SupportRegion:
+    if isinstance(a, Interval) and isinstance(b, Interval):
+        return Interval(a.lo + (b.lo - a.lo) * w, a.hi + (b.hi - a.hi) * w, b.contacts)
+    raise InputError(f"cannot shrink a {a.kind} support region into a {b.kind} one")
+
+
+def target_supports(spec: Spec, trajectory: FeetTrajectory, shrink: float = 0.6) -> list[SupportRegion]:
+    """The CoM's target region of every sample (see the module doc)."""
+    if not 0 < shrink <= 1:
+        raise InputError(f"shrink = {shrink!r}: must be in (0, 1]")
+    regions: list[SupportRegion] = []
+    n = len(trajectory)
+    k = 0
+    while k < n:
+        key = (trajectory.contacts[k], trajectory.stance[k])
+        end = k
+        while end + 1 < n and (trajectory.contacts[end + 1], trajectory.stance[end + 1]) == key:
+            end += 1
+        contacts, stance = key
+        for j in range(k, end + 1):
+            feet = trajectory.positions[j]
+            target = support_from_feet(spec, feet, stance)
+            if set(stance) == set(contacts):
+                regions.append(target)
+            else:
+                hull = support_from_feet(spec, feet, contacts)
+                w = float(minimum_jerk((j - k + 1) / max(1.0, shrink * (end - k + 1))))
+                regions.append(_interpolate(hull, target, w))
+        k = end + 1
+    return regions
+
+
+# --------------------------------------------------------------------------- files
+def _names(text: str, where: str, feet: Sequence[str]) -> tuple[str, ...]:
+    names = tuple(x for x in text.replace("+", " ").split() if x)
+    unknown = [x for x in names if x not in feet]
+    if unknown:
+        raise InputError(f"{where}: unknown feet {unknown}; valid: {list(feet)}")
+    return names
+
+
+def _axes(spec: Spec) -> tuple[str, ...]:
+    return ("x", "z") if spec.base == "planar" else ("x", "y", "z")
+
+
+def _number(text: Any, where: str) -> float:
+    try:
+        value = float(text)
+    except (TypeError, ValueError):
+        raise InputError(f"{where} = {text!r}: not a number") from None
+    if not math.isfinite(value):
+        raise InputError(f"{where} = {text!r}: must be finite")
+    return value
+
+
+def read_feet_file(path: str | Path, spec: Spec) -> FeetTrajectory:
+    """Read a feet trajectory file (CSV or JSON, by suffix) for the robot of *spec*."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputError(f"feet file {str(path)!r} does not exist")
+    feet = spec.foot_names
+    axes = _axes(spec)
+    t, positions, contacts, stance, phase = [], [], [], [], []
+    if path.suffix.lower() == ".json":
+        try:
+            document = json.loads(path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+            raise InputError(f"feet file {str(path)!r} is not valid JSON: {exc}") from exc
+        if not isinstance(document, dict) or document.get("kind") != KIND or document.get("format") != FORMAT:
+            raise InputError(f"feet file {str(path)!r}: needs \"kind\": \"{KIND}\" and \"format\": {FORMAT}")
+        if list(document.get("feet", [])) != list(feet):
+            raise InputError(f"feet file {str(path)!r}: feet {document.get('feet')!r}; this robot's are "
+                             f"{list(feet)}")
+        samples = document.get("samples")
+        if not isinstance(samples, list) or not samples:
+            raise InputError(f"feet file {str(path)!r}: needs a non-empty \"samples\" list")
+        for n, sample in enumerate(samples):
+            where = f"{path.name} sample {n}"
+            if not isinstance(sample, dict):
+                raise InputError(f"{where}: must be an object")
+            missing = [k for k in ("t", "contacts", "positions") if k not in sample]
+            if missing:
+                raise InputError(f"{where}: missing {missing}")
+            t.append(_number(sample["t"], f"{where} t"))
+            phase.append(str(sample.get("phase", "")))
+            c = _names(" ".join(map(str, sample["contacts"])), f"{where} contacts", feet)
+            s = _names(" ".join(map(str, sample.get("stance") or c)), f"{where} stance", feet)
+            contacts.append(c)
+            stance.append(s)
+            row = []
+            for foot in feet:
+                xyz = sample["positions"].get(foot) if isinstance(sample["positions"], dict) else None
+                if not isinstance(xyz, list) or len(xyz) != len(axes):
+                    raise InputError(f"{where}: positions.{foot} must be [{', '.join(axes)}]")
+                values = dict(zip(axes, (_number(v, f"{where} {foot}") for v in xyz), strict=True))
+                row.append([values["x"], values.get("y", 0.0), values["z"]])
+            positions.append(row)
+    else:
+        try:
+            with path.open(newline="") as handle:
+                reader = csv.DictReader(handle)
+                columns = list(reader.fieldnames or [])
+                needed = ["t", "phase", "contacts", "stance"] + [f"{f}_{a}" for f in feet for a in axes]
+                missing = [c for c in needed if c not in columns]
+                if missing:
+                    raise InputError(f"feet file {str(path)!r}: missing columns {missing}; it has {columns}")
+                for n, record in enumerate(reader):
+                    where = f"{path.name} row {n + 2}"
+                    t.append(_number(record["t"], f"{where} t"))
+                    phase.append(record["phase"] or "")
+                    c = _names(record["contacts"] or "", f"{where} contacts", feet)
+                    s = _names(record["stance"] or "", f"{where} stance", feet) or c
+                    contacts.append(c)
+                    stance.append(s)
+                    sample = []
+                    for foot in feet:
+                        v = {a: _number(record[f"{foot}_{a}"], f"{where} {foot}_{a}") for a in axes}
+                        sample.append([v["x"], v.get("y", 0.0), v["z"]])
+                    positions.append(sample)
+        except UnicodeDecodeError as exc:
+            raise InputError(f"feet file {str(path)!r} is not text: {exc}") from exc
+        if not t:
+            raise InputError(f"feet file {str(path)!r} has no samples")
+    return FeetTrajectory(tuple(feet), np.array(t), np.array(positions), tuple(contacts), tuple(stance),
+                          tuple(phase))
+
+
+def write_feet_csv(path: str | Path, trajectory: FeetTrajectory, spec: Spec) -> Path:
+    """Write *trajectory* in the CSV feet-file format (the inverse of :func:`read_feet_file`)."""
+    path = Path(path)
+    axes = _axes(spec)
+    index = {"x": 0, "y": 1, "z": 2}
+    with path.open("w", newline="") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(["t", "phase", "contacts", "stance"]
+                        + [f"{f}_{a}" for f in trajectory.feet for a in axes])
+        for n in range(len(trajectory)):
+            writer.writerow([repr(float(trajectory.t[n])), trajectory.phase[n],
+                             " ".join(trajectory.contacts[n]), " ".join(trajectory.stance[n])]
+                            + [repr(float(trajectory.positions[n, k, index[a]]))
+                               for k in range(len(trajectory.feet)) for a in axes])
+    return path
