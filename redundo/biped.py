@@ -19,7 +19,7 @@ Geometry (section 3 of the paper, choices the paper leaves open are marked *):
   middle joints alternating +/-2 ``crouch``, the last joint bringing the last link
   vertical, so the sole is flat; each sector spans ``sector`` (paper: 2 pi / 3);
 - ranges: tilt [-0.1, 0.1] rad; height [0.5 L, L] with L = links_per_leg * l
-  (paper, three links: [1.5 l, 3 l]); leg incidence [pi/4, 3 pi/4] rad*.
+  (paper, three links: [1.5 l, 3 l]); leg incidence [pi/6, 5 pi/6] rad (within 60 degrees of vertical)*.
 """
 
 from __future__ import annotations
@@ -235,7 +235,7 @@ def biped_spec(p: BipedParameters, urdf_name: str | None = None) -> str:
         "[ranges]",
         "tilt = [-0.1, 0.1]             # chassis pitch [rad]",
         f"height = {_toml_value([0.5 * L, 1.0 * L])}  # chassis z - mean feet z [m]: [0.5 L, L]",
-        f"incidence = {_toml_value([math.pi / 4, 3 * math.pi / 4])}  # hip->foot angle to horizontal [rad]",
+        f"incidence = {_toml_value([math.pi / 6, 5 * math.pi / 6])}  # hip->foot angle to horizontal [rad]",
         "",
         "[penalty]",
         "exponent = 1.0                 # superquadric exponent q of eq. 3",

@@ -93,6 +93,9 @@ class LawParameters:
     """QP only: keep q within the URDF's joint limits as hard bounds."""
     max_step: float | None = None
     """QP only: hard bound on every coordinate of dq per step (None: none)."""
+    dt: float | None = None
+    """QP only: duration of one inner step [s]; when set, every actuated |dq_j| is bounded by
+    the URDF's velocity limit of joint j times dt (the joints' velocity bounds)."""
     eps_abs: float = 1e-10
     """ProxSuite absolute tolerance (its default, 1e-3, is far too lax here)."""
 
@@ -115,6 +118,8 @@ class LawParameters:
             raise InputError(f"law parameter max_backtracks = {self.max_backtracks!r}: must be an int >= 0")
         if self.max_step is not None:
             positive("max_step", self.max_step)
+        if self.dt is not None:
+            positive("dt", self.dt)
         if self.weights is not None:
             w = np.asarray(self.weights, dtype=float)
             if w.ndim != 1 or not np.all(np.isfinite(w)) or not np.all(w > 0):
@@ -366,6 +371,10 @@ class RedundancyLaw:
         if p.max_step is not None:
             lb = np.maximum(lb, -p.max_step)
             ub = np.minimum(ub, p.max_step)
+        if p.dt is not None:
+            v = self.robot.velocity_limit * p.dt
+            lb[self.robot.actuated_v] = np.maximum(lb[self.robot.actuated_v], -v)
+            ub[self.robot.actuated_v] = np.minimum(ub[self.robot.actuated_v], v)
         # A configuration already outside a limit may step back towards it, not further out.
         lb = np.minimum(lb, 0.0)
         ub = np.maximum(ub, 0.0)
@@ -387,6 +396,8 @@ class RedundancyLaw:
             status = StepStatus.DAMPED
             if x is None:
                 return None, StepStatus.SOLVER_FAILED
+        # ProxSuite meets the box to its tolerance; a hard bound is a promise: project onto it.
+        x = np.clip(x, lb, ub)
         tol = 1e-9 * max(1.0, float(np.max(np.abs(x))))
         active = np.any(np.isfinite(lb) & (x - lb <= tol)) or np.any(np.isfinite(ub) & (ub - x <= tol))
         if active and status is StepStatus.OK:

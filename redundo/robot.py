@@ -128,6 +128,10 @@ class Robot:
         self.joint_lower = lower
         self.joint_upper = upper
         self.velocity_limit = np.asarray(model.velocityLimit, dtype=float)[self.actuated_v]
+        if not np.all(self.velocity_limit > 0):
+            bad = [joint_names[j] for j in range(2, model.njoints)
+                   if model.velocityLimit[model.joints[j].idx_v] <= 0]
+            raise URDFError(f"{urdf_path.name}: joints {bad} have no velocity limit > 0 in the URDF")
 
         masses = [float(inertia.mass) for inertia in model.inertias]
         for k, m in enumerate(masses):

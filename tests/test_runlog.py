@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import hashlib
 import json
+import math
 import os
 import re
 import stat
@@ -97,7 +98,7 @@ def test_round_trip_header(tmp_path, run, robot):
     ranges = h["ranges"]
     assert ranges["tilt"] == [-0.1, 0.1]
     assert ranges["height"] == [0.375, 0.75]
-    assert ranges["incidence"] == pytest.approx([0.785398163397, 2.356194490192])
+    assert ranges["incidence"] == pytest.approx([math.pi / 6, 5 * math.pi / 6], abs=1e-11)
     joints = [f"{side}_joint{n}" for side in ("left", "right") for n in (1, 2, 3)]
     assert list(ranges["joints"]) == joints
     for k, name in enumerate(joints):

@@ -71,7 +71,7 @@ def _check_variant(robot, p: BipedParameters) -> None:
     ranges = robot.spec.ranges
     assert ranges["height"] == pytest.approx((0.5 * L, 1.0 * L), abs=1e-11)
     assert ranges["tilt"] == pytest.approx((-0.1, 0.1))
-    assert ranges["incidence"] == pytest.approx((math.pi / 4, 3 * math.pi / 4), abs=1e-11)
+    assert ranges["incidence"] == pytest.approx((math.pi / 6, 5 * math.pi / 6), abs=1e-11)
     assert [f.sole.length for f in robot.spec.feet] == pytest.approx([p.foot_length] * 2)
     assert robot.spec.initial_tilt == pytest.approx(p.initial_tilt)
     width = robot.joint_upper - robot.joint_lower

@@ -7,6 +7,7 @@ Every length is in metres, with defaults relative to the robot's mean leg link l
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,7 +18,7 @@ from ..robot import Robot
 from .terrain import Terrain
 from .trajectory import FeetTrajectory, swing_profile
 
-__all__ = ["GaitParameters", "mean_link_length", "leg_length", "climb_step_trajectory",
+__all__ = ["GaitParameters", "mean_link_length", "leg_length", "leg_lengths", "climb_step_trajectory",
            "walk_trajectory", "hold_trajectory"]
 
 
@@ -40,9 +41,14 @@ def mean_link_length(robot: Robot) -> float:
     return float(np.mean(lengths))
 
 
+def leg_lengths(robot: Robot) -> list[float]:
+    """Each leg's sum of segment lengths, hip to foot [m]: an upper bound of its reach."""
+    return [float(sum(leg)) for leg in _leg_segments(robot)]
+
+
 def leg_length(robot: Robot) -> float:
-    """Shortest leg's sum of segment lengths, hip to foot [m]: an upper bound of its reach."""
-    return float(min(sum(leg) for leg in _leg_segments(robot)))
+    """The shortest leg's length, hip to foot [m]."""
+    return min(leg_lengths(robot))
 
 
 @dataclass(frozen=True)
@@ -60,7 +66,7 @@ class GaitParameters:
     top_margin: float | None = None
     """distance of the soles from the edge once on the step [m] (default 0.15 l)."""
     samples_settle: int = 5
-    samples_transfer: int = 30
+    samples_transfer: int = 60
     samples_swing: int = 40
     iterations: int = 10
     """inner iterations per sample."""
@@ -104,10 +110,17 @@ class _Builder:
             self.stance.append(stance)
             self.phase.append(name)
 
-    def swing(self, name: str, samples: int, foot: str, goal: np.ndarray, apex: float) -> None:
+    def swing(self, name: str, samples: int, foot: str, goal: np.ndarray, apex: float,
+              clear: Callable[[np.ndarray], bool] | None = None) -> None:
+        """Append a swing; *clear* tells whether a path keeps the sole off the terrain: the
+        foot then rises longer before it moves forward, until it does."""
         k = self.feet.index(foot)
         others = tuple(f for f in self.feet if f != foot)
-        path = swing_profile(self.current[k], goal, apex, (np.arange(samples) + 1) / samples)
+        s = (np.arange(samples) + 1) / samples
+        for lift in (0.2, 0.25, 0.3, 0.35, 0.4, 0.45):
+            path = swing_profile(self.current[k], goal, apex, s, lift=lift)
+            if clear is None or clear(path):
+                break
         for p in path:
             self.current[k] = p
             self.positions.append(self.current.copy())
@@ -133,6 +146,12 @@ def _two_feet(robot: Robot, start: np.ndarray) -> tuple[str, str]:
 def _apex(terrain: Terrain, p0: np.ndarray, p1: np.ndarray, sole: float, clearance: float) -> float:
     lo, hi = min(p0[0], p1[0]) - sole / 2, max(p0[0], p1[0]) + sole / 2
     return max(p0[2], p1[2], terrain.highest_under(lo, hi)) + clearance
+
+
+def _sole_clears(terrain: Terrain, sole: float) -> Callable[[np.ndarray], bool]:
+    def clear(path: np.ndarray) -> bool:
+        return all(z >= terrain.highest_under(x - sole / 2, x + sole / 2) - 1e-12 for x, _, z in path)
+    return clear
 
 
 def _check_swing_clears(trajectory: FeetTrajectory, terrain: Terrain, robot: Robot) -> None:
@@ -174,10 +193,10 @@ def climb_step_trajectory(robot: Robot, start: np.ndarray, params: GaitParameter
     b.hold("settle", params.samples_settle, feet)
     b.hold(f"transfer-{rear}", params.samples_transfer, (rear,))
     b.swing(f"swing-{front}", params.samples_swing, front, goal_front,
-            _apex(terrain, p_front, goal_front, sole_front, clearance))
+            _apex(terrain, p_front, goal_front, sole_front, clearance), _sole_clears(terrain, sole_front))
     b.hold(f"transfer-{front}", params.samples_transfer, (front,))
     b.swing(f"swing-{rear}", params.samples_swing, rear, goal_rear,
-            _apex(terrain, p_rear, goal_rear, sole_rear, clearance))
+            _apex(terrain, p_rear, goal_rear, sole_rear, clearance), _sole_clears(terrain, sole_rear))
     b.hold("settle-top", params.samples_settle, feet)
     trajectory = b.build()
     _check_swing_clears(trajectory, terrain, robot)

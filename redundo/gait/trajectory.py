@@ -146,7 +146,7 @@ def _interpolate(a: SupportRegion, b: SupportRegion, w: float) -> SupportRegion:
     raise InputError(f"cannot shrink a {a.kind} support region into a {b.kind} one")
 
 
-def target_supports(spec: Spec, trajectory: FeetTrajectory, shrink: float = 0.6) -> list[SupportRegion]:
+def target_supports(spec: Spec, trajectory: FeetTrajectory, shrink: float = 0.9) -> list[SupportRegion]:
     """The CoM's target region of every sample (see the module doc)."""
     if not 0 < shrink <= 1:
         raise InputError(f"shrink = {shrink!r}: must be in (0, 1]")

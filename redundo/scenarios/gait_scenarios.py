@@ -1,0 +1,177 @@
+"""The gait scenarios: climbing a step (fig. 4), walking, a disturbance, your own feet file.
+
+Each returns a run log (see :mod:`redundo.scenarios.gait_run` for the keys a gait adds).
+Lengths default to multiples of the robot's mean leg link length l, so a URDF swap keeps
+sensible proportions; every one can be given in metres.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import InputError
+from ..gait.schedule import (
+    GaitParameters,
+    climb_step_trajectory,
+    hold_trajectory,
+    mean_link_length,
+    walk_trajectory,
+)
+from ..gait.terrain import Step, Terrain
+from ..gait.trajectory import read_feet_file
+from ..law import LawParameters
+from ..robot import Robot
+from ..runlog import RunLog
+from ..stance import stance
+from ..state import compute_state
+from .gait_run import run_trajectory
+
+__all__ = ["climb_step", "walk", "disturbance", "feet_file", "Payload", "recovery_of"]
+
+
+def _start(robot: Robot, ground: float = 0.0) -> np.ndarray:
+    return np.array(compute_state(robot, stance(robot, tilt=0.0, ground=ground)).feet_position)
+
+
+def _law(parameters: LawParameters | None, gait: GaitParameters) -> LawParameters:
+    """The law's parameters with the joint velocity bound of one inner step (dt / iterations)."""
+    from dataclasses import replace
+
+    parameters = parameters or LawParameters()
+    if parameters.dt is None:
+        parameters = replace(parameters, dt=gait.dt / gait.iterations)
+    return parameters
+
+
+def climb_step(robot: Robot, *, solver: str = "qp", steps: int = 2000,
+               parameters: LawParameters | None = None, gait: GaitParameters | None = None,
+               massless_legs: bool = False) -> RunLog:
+    """Climb a step of ``gait.step_height`` (default 0.5 l) placed ahead of the front foot."""
+    gait = gait or GaitParameters()
+    trajectory, terrain = climb_step_trajectory(robot, _start(robot), gait)
+    log = run_trajectory(robot, trajectory, terrain, scenario="climb-step", solver=solver,
+                         parameters=_law(parameters, gait), iterations=gait.iterations,
+                         final_steps=steps, massless_legs=massless_legs,
+                         header={"gait": asdict(gait), "step_height": terrain.steps[0].height},
+                         check=not massless_legs)
+    return log
+
+
+def walk(robot: Robot, *, solver: str = "qp", steps: int = 2000, parameters: LawParameters | None = None,
+         gait: GaitParameters | None = None, strides: int = 2, massless_legs: bool = False) -> RunLog:
+    """Walk *strides* strides of ``gait.stride`` (default 0.6 l) on flat ground."""
+    gait = gait or GaitParameters()
+    trajectory, terrain = walk_trajectory(robot, _start(robot), strides, gait)
+    stride = gait.length("stride", mean_link_length(robot), 0.6)
+    return run_trajectory(robot, trajectory, terrain, scenario="walk", solver=solver,
+                          parameters=_law(parameters, gait), iterations=gait.iterations,
+                          final_steps=steps, massless_legs=massless_legs,
+                          header={"gait": asdict(gait), "strides": strides, "stride": stride},
+                          check=not massless_legs)
+
+
+class Payload:
+    """A point mass appearing on the chassis body: a change of the model's inertia that the
+    law learns about only through the kinematic state (the CoM and its Jacobian)."""
+
+    def __init__(self, mass: float, offset: tuple[float, float, float]):
+        if not (isinstance(mass, (int, float)) and math.isfinite(mass)) or mass <= 0:
+            raise InputError(f"payload mass = {mass!r}: must be a finite number > 0 [kg]")
+        offset = tuple(float(v) for v in offset)  # type: ignore[assignment]
+        if len(offset) != 3 or not all(math.isfinite(v) for v in offset):
+            raise InputError(f"payload offset = {offset!r}: must be 3 finite numbers [m]")
+        self.mass = float(mass)
+        self.offset = np.array(offset)
+        self._saved: pin.Inertia | None = None
+        self._joint = 0
+
+    def attach(self, robot: Robot) -> None:
+        frame = robot.model.frames[robot.chassis_frame]
+        self._joint = int(frame.parentJoint)
+        self._saved = robot.model.inertias[self._joint].copy()
+        lever = frame.placement.act(self.offset)
+        robot.model.inertias[self._joint] = self._saved + pin.Inertia(self.mass, lever, np.zeros((3, 3)))
+
+    def detach(self, robot: Robot) -> None:
+        if self._saved is not None:
+            robot.model.inertias[self._joint] = self._saved
+            self._saved = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"mass": self.mass, "offset": self.offset.tolist()}
+
+
+def recovery_of(log: RunLog, k_appear: int) -> dict[str, Any]:
+    """How the CoM margin went after step *k_appear*: its low and the step it is >= 0 for good."""
+    after = [s for s in log.steps if s["k"] >= k_appear]
+    margins = [s["com_margin"] for s in after]
+    recovered = None
+    for s in after:
+        if s["com_margin"] >= 0:
+            if recovered is None:
+                recovered = s["k"]
+        else:
+            recovered = None
+    return {"appeared_at_k": k_appear, "lowest_margin": min(margins) if margins else None,
+            "recovered_at_k": recovered,
+            "recovery_steps": None if recovered is None else recovered - k_appear}
+
+
+def disturbance(robot: Robot, *, solver: str = "qp", steps: int = 2000,
+                parameters: LawParameters | None = None, gait: GaitParameters | None = None,
+                payload: float = 1.0, payload_offset: tuple[float, float, float] | None = None,
+                hold_samples: int = 60, stance_foot: str | None = None, lift: float | None = None,
+                remove_after: int | None = None) -> RunLog:
+    """Stand on *stance_foot* (default the spec's first foot), the other feet lifted by *lift*
+    (default 0.1 l); a payload of *payload* kg appears at *payload_offset* on the chassis
+    (default l ahead) at the first held sample, and is removed *remove_after* samples
+    later if given."""
+    gait = gait or GaitParameters()
+    if parameters is None:
+        # Standing still, the recovery can take smaller null-space steps, whose second-order
+        # drift of the feet (~ step^2) stays well inside the 1e-4 m the feet are held to.
+        parameters = LawParameters(max_null_step=0.005)
+    l = mean_link_length(robot)
+    stance_foot = stance_foot or robot.spec.foot_names[0]
+    offset = payload_offset if payload_offset is not None else (1.0 * l, 0.0, 0.0)
+    load = Payload(payload, offset)
+    trajectory = hold_trajectory(robot, _start(robot), stance_foot, 0.1 * l if lift is None else lift,
+                                 hold_samples, gait)
+    appear = trajectory.phase.index("hold")
+    events = {appear: load.attach}
+    if remove_after is not None:
+        if remove_after < 1 or appear + remove_after >= len(trajectory):
+            raise InputError(f"remove_after = {remove_after!r}: must be in 1..{len(trajectory) - appear - 1}")
+        events[appear + remove_after] = load.detach
+    try:
+        log = run_trajectory(robot, trajectory, Terrain.flat(), scenario="disturbance", solver=solver,
+                             parameters=_law(parameters, gait), iterations=gait.iterations,
+                             final_steps=steps, events=events,
+                             header={"gait": asdict(gait), "payload": load.to_dict(),
+                                     "payload_sample": appear, "stance_foot": stance_foot,
+                                     "remove_after": remove_after})
+    finally:
+        load.detach(robot)
+    k_appear = next(s["k"] for s in log.steps if s["i"] == appear)
+    log.header["recovery"] = recovery_of(log, k_appear)
+    return log
+
+
+def feet_file(robot: Robot, *, path: str | Path, solver: str = "qp", steps: int = 2000,
+              parameters: LawParameters | None = None, iterations: int = 10,
+              step_x: float | None = None, step_height: float = 0.0) -> RunLog:
+    """Follow the feet trajectory of a CSV or JSON file (see :mod:`redundo.gait.trajectory`),
+    on flat ground or with a step of *step_height* at *step_x*."""
+    trajectory = read_feet_file(path, robot.spec)
+    terrain = Terrain() if step_x is None else Terrain(0.0, (Step(step_x, step_height),))
+    dt = float(trajectory.t[1] - trajectory.t[0]) if len(trajectory) > 1 else 1.0
+    gait = GaitParameters(iterations=iterations, dt=dt)
+    return run_trajectory(robot, trajectory, terrain, scenario="feet", solver=solver,
+                          parameters=_law(parameters, gait), iterations=iterations, final_steps=steps,
+                          header={"feet_file": str(path)})
