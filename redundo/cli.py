@@ -1,7 +1,9 @@
 """The ``redundo`` command.
 
-    redundo simulate step-prep [--urdf PATH] [--spec PATH] [--solver qp|law] [--steps N]
-                               [--out run.json] [--every N] [--plot fig.png]
+    redundo simulate SCENARIO [--urdf PATH] [--spec PATH] [--solver qp|law] [--steps N]
+                              [--out run.json] [--every N] [--plot fig.png] [--joints-csv F]
+                              [scenario options]
+    redundo simulate --feet FILE [...]      # your own feet trajectory (CSV or JSON)
 
 Exit status: 0 when the run was done (whatever it shows), 1 when it could not be
 done (bad URDF, spec or input: the message says which value and what is valid),
@@ -13,7 +15,9 @@ from __future__ import annotations
 import argparse
 import os
 import sys
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from . import __version__
 from .errors import InputError, RedundoError
@@ -32,6 +36,65 @@ def _positive_int(text: str) -> int:
     return value
 
 
+def _vector3(text: str) -> tuple[float, float, float]:
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: need X,Y,Z numbers") from None
+    if len(values) != 3:
+        raise argparse.ArgumentTypeError(f"{text!r}: need three numbers X,Y,Z")
+    return values  # type: ignore[return-value]
+
+
+# Which scenario takes which option (the option's argparse destination).
+_OPTIONS = {
+    "feet": ("step_height", "step_x", "iterations"),
+    "step-prep": (),
+    "climb-step": ("step_height", "clearance", "iterations", "samples_transfer", "samples_swing", "dt",
+                   "massless_legs"),
+    "walk": ("strides", "stride", "clearance", "iterations", "samples_transfer", "samples_swing", "dt",
+             "massless_legs"),
+    "disturbance": ("iterations", "samples_transfer", "dt", "payload", "payload_offset"),
+}
+
+
+def _scenario_options(args: argparse.Namespace, name: str) -> dict[str, object]:
+    from .gait.schedule import GaitParameters
+
+    given = {key for keys in _OPTIONS.values() for key in keys
+             if getattr(args, key) not in (None, False)}
+    wrong = sorted(given - set(_OPTIONS[name]))
+    if wrong:
+        flags = ", ".join("--" + w.replace("_", "-") for w in wrong)
+        raise InputError(f"{flags} do(es) not apply to {name!r}; its options: "
+                         + (", ".join("--" + o.replace("_", "-") for o in _OPTIONS[name]) or "none"))
+    if name == "step-prep":
+        return {}
+    if name == "feet":
+        options: dict[str, object] = {"path": args.feet, "step_x": args.step_x,
+                                      "step_height": args.step_height or 0.0}
+        if args.iterations is not None:
+            options["iterations"] = args.iterations
+        if (args.step_x is None) != (args.step_height is None):
+            raise InputError("--feet takes --step-x and --step-height together (a step's edge and height)")
+        return options
+    gait_fields = {k: getattr(args, k) for k in ("step_height", "stride", "clearance", "iterations",
+                                                 "samples_transfer", "samples_swing", "dt")
+                   if getattr(args, k) is not None}
+    options = {"gait": GaitParameters(**gait_fields)}  # type: ignore[arg-type]
+    if name in ("climb-step", "walk"):
+        options["massless_legs"] = args.massless_legs
+    if name == "walk" and args.strides is not None:
+        options["strides"] = args.strides
+    if name == "disturbance":
+        if args.payload is not None:
+            options["payload"] = args.payload
+        if args.payload_offset is not None:
+            options["payload_offset"] = args.payload_offset
+    return options
+
+
 def build_parser() -> argparse.ArgumentParser:
     from .scenarios import SCENARIOS
 
@@ -45,7 +108,8 @@ def build_parser() -> argparse.ArgumentParser:
         "simulate", help="run a scenario and write its run log, summary and plot",
         description="Run a scenario of the on-line law, print a summary table, and optionally "
                     "write the run log (--out) and the paper's figures (--plot).")
-    sim.add_argument("scenario", choices=sorted(SCENARIOS), help="scenario to run")
+    sim.add_argument("scenario", nargs="?", choices=sorted(SCENARIOS),
+                     help="scenario to run (or none, with --feet FILE)")
     sim.add_argument("--urdf", type=Path, default=None,
                      help="robot URDF (default: urdf/planar_biped.urdf)")
     sim.add_argument("--spec", type=Path, default=None,
@@ -55,12 +119,42 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--steps", type=_positive_int, default=2000,
                      help="largest number of inner steps (default 2000); the run stops earlier "
                           "when stationary")
-    sim.add_argument("--zeta", type=float, default=LawParameters.zeta, help="largest step gain zeta")
+    sim.add_argument("--zeta", type=float, default=None,
+                     help=f"largest step gain zeta (default {LawParameters.zeta})")
     sim.add_argument("--out", type=Path, default=None, help="write the run log (JSON) here")
     sim.add_argument("--every", type=_positive_int, default=1,
                      help="keep one step in N in the run log (the last is always kept)")
     sim.add_argument("--plot", type=Path, default=None, help="write the figure here (PNG/SVG/PDF)")
-    sim.set_defaults(handler=_simulate)
+    sim.add_argument("--joints-csv", type=Path, default=None,
+                     help="write the timed joint trajectory (one row per sample) here")
+    gait = sim.add_argument_group(
+        "gait scenarios (climb-step, walk, disturbance, --feet)",
+        "lengths in metres; their defaults are multiples of the robot's mean leg link length l")
+    gait.add_argument("--feet", type=Path, default=None,
+                      help="follow this feet trajectory file (CSV or JSON, see the README)")
+    gait.add_argument("--step-height", type=float, default=None,
+                      help="climb-step: height of the step [m] (default 0.5 l); with --feet: a step "
+                           "of this height at --step-x")
+    gait.add_argument("--step-x", type=float, default=None, help="with --feet: x of a step's edge [m]")
+    gait.add_argument("--strides", type=_positive_int, default=None, help="walk: strides (default 2)")
+    gait.add_argument("--stride", type=float, default=None, help="walk: stride length [m] (default 0.6 l)")
+    gait.add_argument("--clearance", type=float, default=None,
+                      help="swing sole clearance over the terrain [m] (default 0.2 l)")
+    gait.add_argument("--iterations", type=_positive_int, default=None,
+                      help="inner iterations per trajectory sample (default 10)")
+    gait.add_argument("--samples-transfer", type=_positive_int, default=None,
+                      help="samples of each CoM transfer phase (default 60)")
+    gait.add_argument("--samples-swing", type=_positive_int, default=None,
+                      help="samples of each swing phase (default 40)")
+    gait.add_argument("--dt", type=float, default=None, help="time between samples [s] (default 0.05)")
+    gait.add_argument("--payload", type=float, default=None,
+                      help="disturbance: mass appearing on the chassis [kg] (default 1)")
+    gait.add_argument("--payload-offset", type=_vector3, default=None,
+                      help="disturbance: where on the chassis, X,Y,Z in its frame [m] (default l,0,0)")
+    gait.add_argument("--massless-legs", action="store_true",
+                      help="climb-step, walk: build the CoM constraint on the chassis alone (the "
+                           "classical assumption), and log the true margin beside what it believed")
+    sim.set_defaults(handler=_simulate, subparser=sim)
     return parser
 
 
@@ -85,17 +179,25 @@ def _simulate(args: argparse.Namespace) -> int:
     from . import runlog
     from .plots import FIGURE_SUFFIXES
     from .robot import load_robot
-    from .scenarios import get_scenario
+    from .scenarios import feet_file, get_scenario
     from .summary import summarise
 
     check_output(args.out, "--out")
     check_output(args.plot, "--plot", FIGURE_SUFFIXES)
-    scenario = get_scenario(args.scenario)
+    check_output(args.joints_csv, "--joints-csv", ("csv",))
+    name = "feet" if args.feet is not None else args.scenario
+    scenario: Callable[..., Any] = feet_file if name == "feet" else get_scenario(name)
+    options = _scenario_options(args, name)
     robot = load_robot(args.urdf, args.spec)
-    log = scenario(robot, solver=args.solver, steps=args.steps,
-                   parameters=LawParameters(zeta=args.zeta))
+    parameters = None if args.zeta is None else LawParameters(zeta=args.zeta)
+    log = scenario(robot, solver=args.solver, steps=args.steps, parameters=parameters, **options)
     log.header["steps_run"] = len(log.steps)
     print(summarise(log))
+    if args.joints_csv is not None:
+        from .joints_csv import write_joints_csv
+
+        write_joints_csv(args.joints_csv, robot, log)
+        print(f"wrote {args.joints_csv}")
     if args.out is not None:
         runlog.write(args.out, log, every=args.every)
         print(f"wrote {args.out}")
@@ -110,6 +212,8 @@ def _simulate(args: argparse.Namespace) -> int:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command == "simulate" and (args.scenario is None) == (args.feet is None):
+        args.subparser.error("give a scenario or --feet FILE, not both")
     try:
         return int(args.handler(args))
     except RedundoError as exc:

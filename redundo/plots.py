@@ -16,7 +16,7 @@ import pinocchio as pin
 from .robot import Robot
 from .runlog import RunLog
 
-__all__ = ["plot_run", "posture_segments", "FIGURE_SUFFIXES"]
+__all__ = ["plot_run", "plot_gait", "posture_segments", "FIGURE_SUFFIXES"]
 
 FIGURE_SUFFIXES = ("png", "svg", "pdf")
 
@@ -39,7 +39,18 @@ def posture_segments(robot: Robot, q: np.ndarray) -> list[tuple[np.ndarray, np.n
     return segments
 
 
-def _draw_posture(ax: Any, robot: Robot, step: dict[str, Any], title: str) -> None:
+def _draw_terrain(ax: Any, terrain: dict[str, Any] | None) -> None:
+    ground = 0.0 if terrain is None else float(terrain["ground"])
+    ax.axhline(ground, color="0.5", lw=1)
+    z = ground
+    for step in (terrain or {}).get("steps", []):
+        z += step["height"]
+        ax.fill_between([step["x"], step["x"] + 10.0], ground, z, color="0.75", zorder=0, lw=0)
+        ax.plot([step["x"], step["x"], step["x"] + 10.0], [ground, z, z], color="0.4", lw=1)
+
+
+def _draw_posture(ax: Any, robot: Robot, step: dict[str, Any], title: str,
+                  terrain: dict[str, Any] | None = None) -> None:
     q = np.asarray(step["q"])
     for a, b in posture_segments(robot, q):
         ax.plot([a[0], b[0]], [a[1], b[1]], "-o", color="#3465a4", lw=2.5, ms=3)
@@ -57,7 +68,7 @@ def _draw_posture(ax: Any, robot: Robot, step: dict[str, Any], title: str) -> No
         ax.axvspan(support["lo"], support["hi"], color=colour, alpha=0.15, lw=0)
     ax.plot([com[0]], [com[2]], marker="*", ms=14, color=colour, zorder=5, label="CoM")
     ax.plot([com[0], com[0]], [com[2], 0.0], ":", color=colour)
-    ax.axhline(0.0, color="0.5", lw=1)
+    _draw_terrain(ax, terrain)
     ax.set_aspect("equal")
     ax.set_title(title)
     ax.set_xlabel("x [m]")
@@ -65,7 +76,10 @@ def _draw_posture(ax: Any, robot: Robot, step: dict[str, Any], title: str) -> No
 
 
 def plot_run(robot: Robot, log: RunLog, path: str | Path) -> Path:
-    """Write the step-prep figure of *log* to *path* (PNG, SVG or PDF by its suffix)."""
+    """Write the figure of *log* to *path* (PNG, SVG or PDF by its suffix): the paper's
+    fig. 1-3 for step-prep, a posture strip and the CoM margin for gait runs."""
+    if "contacts" in log.steps[0]:
+        return plot_gait(robot, log, path)
     import matplotlib
 
     matplotlib.use("Agg")
@@ -105,5 +119,61 @@ def plot_run(robot: Robot, log: RunLog, path: str | Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def _key_steps(log: RunLog, most: int = 8) -> list[dict[str, Any]]:
+    """The first step and the last step of each phase, thinned to at most *most*."""
+    keys = [log.steps[0]]
+    for a, b in zip(log.steps[:-1], log.steps[1:], strict=True):
+        if b["phase"] != a["phase"]:
+            keys.append(a)
+    keys.append(log.final)
+    if len(keys) > most:
+        pick = np.linspace(0, len(keys) - 1, most).round().astype(int)
+        keys = [keys[i] for i in sorted(set(pick))]
+    return keys
+
+
+def plot_gait(robot: Robot, log: RunLog, path: str | Path) -> Path:
+    """Posture strip at the phases' ends (the paper's fig. 4) and the CoM margin over the run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    keys = _key_steps(log)
+    terrain = log.header.get("terrain")
+    fig = plt.figure(figsize=(3.0 * len(keys), 7.5), constrained_layout=True)
+    grid = fig.add_gridspec(2, len(keys), height_ratios=[1.3, 1.0])
+    first = fig.add_subplot(grid[0, 0])
+    for n, step in enumerate(keys):
+        ax = first if n == 0 else fig.add_subplot(grid[0, n], sharex=first, sharey=first)
+        _draw_posture(ax, robot, step, f"{step['phase']}\nk = {step['k']}", terrain)
+    xs = [x for step in log.steps for x in (step["support"]["lo"], step["support"]["hi"])]
+    first.set_xlim(min(xs) - 0.3, max(xs) + 0.3)
+    ax = fig.add_subplot(grid[1, :])
+    k = np.array(log.column("k"))
+    ax.plot(k, log.column("com_margin"), label="CoM margin, all links (in its target region)", lw=1.5)
+    ax.plot(k, [s["support_margin"] for s in log.steps], label="CoM margin in the contact soles' hull",
+            lw=1, ls="--")
+    if "model_margin" in log.steps[0]:
+        ax.plot(k, [s["model_margin"] for s in log.steps], label="margin the massless-leg model believed",
+                lw=1, ls=":")
+    ax.axhline(0.0, color="k", lw=0.8)
+    start = 0
+    for n in range(1, len(log.steps) + 1):
+        if n == len(log.steps) or log.steps[n]["phase"] != log.steps[start]["phase"]:
+            if log.steps[start]["phase"].startswith("swing"):
+                ax.axvspan(log.steps[start]["k"], log.steps[n - 1]["k"], color="0.92", lw=0)
+            start = n
+    ax.set_xlabel("inner step k (shaded: swing phases)")
+    ax.set_ylabel("margin [m]")
+    ax.legend(loc="lower right", fontsize=8)
+    fig.suptitle(f"{log.header['scenario']} - {log.header['robot']} - solver {log.header['solver']}")
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=80)
     plt.close(fig)
     return path

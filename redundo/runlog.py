@@ -122,8 +122,12 @@ def _clean(value: Any) -> Any:
 
 def write_json_atomic(path: str | Path, document: dict[str, Any]) -> Path:
     """Write *document* to *path* whole or not at all (temporary file, fsync, rename)."""
+    return write_text_atomic(path, json.dumps(_clean(document), indent=1, allow_nan=False))
+
+
+def write_text_atomic(path: str | Path, text: str) -> Path:
+    """Write *text* to *path* whole or not at all (temporary file, fsync, rename)."""
     path = Path(path)
-    text = json.dumps(_clean(document), indent=1, allow_nan=False)
     directory = path.parent if str(path.parent) else Path(".")
     directory.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
@@ -131,7 +135,7 @@ def write_json_atomic(path: str | Path, document: dict[str, Any]) -> Path:
         umask = os.umask(0)
         os.umask(umask)
         os.fchmod(fd, 0o666 & ~umask)  # mkstemp's 0600 would hide the log from other users
-        with os.fdopen(fd, "w") as handle:
+        with os.fdopen(fd, "w", newline="") as handle:
             handle.write(text)
             handle.flush()
             os.fsync(handle.fileno())

@@ -56,4 +56,57 @@ def summarise(log: RunLog) -> str:
     lines.append("CoM inside the support from step k = " + (str(k_in) if k_in is not None else
                                                            "never (it ends outside)"))
     lines.append("statuses: " + ", ".join(f"{k} {v}" for k, v in iter_status(log.steps).items()))
+    if "contacts" in first:
+        lines += gait_lines(log)
     return "\n".join(lines)
+
+
+def _lowest(log: RunLog, key: str) -> tuple[float, dict[str, Any]]:
+    step = min(log.steps, key=lambda s: s[key])
+    return step[key], step
+
+
+def end_of_sample_errors(log: RunLog) -> dict[int, float]:
+    """Feet error at the end of each sample's inner loop [m]."""
+    ends: dict[int, float] = {}
+    for step in log.steps:
+        ends[step["i"]] = step["feet_error_next"]
+    return ends
+
+
+def gait_lines(log: RunLog) -> list[str]:
+    """What a gait run showed: margins, clearance, tracking (see redundo.scenarios.gait_run)."""
+    h = log.header
+    lines = []
+    value, step = _lowest(log, "com_margin")
+    lines.append(f"lowest CoM margin (all links, in its target region) {value:.4g} m at k = {step['k']} "
+                 f"(phase {step['phase']}, sample {step['i']})")
+    value, step = _lowest(log, "support_margin")
+    lines.append(f"lowest CoM margin in the contact soles' hull {value:.4g} m at k = {step['k']} "
+                 f"(phase {step['phase']})")
+    if "model_margin" in first_step(log):
+        value, step = _lowest(log, "model_margin")
+        lines.append(f"massless-leg model: its own lowest margin (chassis CoM) {value:.4g} m at k = "
+                     f"{step['k']}; the true margin there {step['com_margin']:.4g} m")
+    value, step = _lowest(log, "terrain_clearance")
+    lines.append(f"lowest leg clearance over the terrain {value:.4g} m at k = {step['k']} "
+                 f"(phase {step['phase']})")
+    errors = end_of_sample_errors(log)
+    worst = max(errors, key=lambda i: errors[i])
+    lines.append(f"largest end-of-sample feet error {errors[worst]:.3g} m (sample {worst} of {len(errors)})")
+    if "recovery" in h:
+        r = h["recovery"]
+        lines.append(f"payload {h['parameters']['payload']['mass']} kg at k = {r['appeared_at_k']}: lowest "
+                     f"margin {r['lowest_margin']:.4g} m, "
+                     + (f"recovered in {r['recovery_steps']} inner steps" if r["recovery_steps"] is not None
+                        else "NOT recovered"))
+    if h.get("scenario") == "walk":
+        start = next(s for s in log.steps if s["i"] == 1)["q"][0]
+        p = h["parameters"]
+        lines.append(f"chassis advance {log.final['q'][0] - start:.4f} m for {p['strides']} strides of "
+                     f"{p['stride']:.4g} m ({p['strides'] * p['stride']:.4g} m)")
+    return lines
+
+
+def first_step(log: RunLog) -> dict[str, Any]:
+    return log.steps[0]

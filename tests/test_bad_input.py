@@ -19,7 +19,7 @@ from redundo.errors import InputError, RedundoError, ScenarioError, SpecError, U
 from redundo.law import LawParameters, RedundancyLaw, Target
 from redundo.objective import default_objective
 from redundo.robot import load_robot
-from redundo.scenarios import get_scenario
+from redundo.scenarios import SCENARIOS, get_scenario
 from redundo.spec import load_spec
 from redundo.support import Interval
 
@@ -339,7 +339,8 @@ def test_support_interval_bad():
 
 @pytest.mark.parametrize("name", ["foo", "step_prep", ""])
 def test_unknown_scenario(name):
-    pattern = rf"unknown scenario {re.escape(repr(name))}; valid: \['step-prep'\]"
+    pattern = (rf"unknown scenario {re.escape(repr(name))}; valid: "
+               + re.escape(repr(sorted(SCENARIOS))))
     with pytest.raises(ScenarioError, match=pattern):
         get_scenario(name)
 

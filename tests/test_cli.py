@@ -65,13 +65,27 @@ def test_no_command_is_a_usage_error(capsys):
     assert "usage: redundo" in capsys.readouterr().err
 
 
+def exit_code_help(argv):
+    import contextlib
+    import io
+
+    buffer = io.StringIO()
+    with contextlib.redirect_stdout(buffer), pytest.raises(SystemExit):
+        main(argv)
+    return buffer.getvalue()
+
+
 def test_parser_choices_match_the_library():
     from redundo.law import SOLVERS
     from redundo.scenarios import SCENARIOS
 
     text = build_parser().format_help()
     assert "simulate" in text
-    assert SOLVERS == ("qp", "law") and sorted(SCENARIOS) == ["step-prep"]
+    assert SOLVERS == ("qp", "law")
+    assert sorted(SCENARIOS) == ["climb-step", "disturbance", "step-prep", "walk"]
+    sim_help = exit_code_help(["simulate", "--help"])
+    for name in SCENARIOS:
+        assert name in sim_help
 
 
 # ------------------------------------------------------------------------ simulate
@@ -146,7 +160,7 @@ def test_simulate_explicit_urdf_and_spec(tmp_path, capsys):
 
 # ----------------------------------------------------------------- usage errors (2)
 @pytest.mark.parametrize("argv,needle,choices", [
-    (["simulate", "walk"], "invalid choice: 'walk'", ["step-prep"]),
+    (["simulate", "crawl"], "invalid choice: 'crawl'", ["step-prep", "climb-step", "walk", "disturbance"]),
     (["simulate", "step-prep", "--solver", "foo"], "invalid choice: 'foo'", ["qp", "law"]),
 ])
 def test_unknown_choice_exits_2(tmp_path, capsys, argv, needle, choices):
@@ -178,6 +192,11 @@ def test_bad_numbers_exit_2(tmp_path, capsys, option, value, message):
 def test_missing_scenario_exits_2(capsys):
     assert exit_code(["simulate"]) == 2
     assert "scenario" in capsys.readouterr().err
+
+
+def test_scenario_and_feet_file_together_exit_2(tmp_path, capsys):
+    assert exit_code(["simulate", "walk", "--feet", str(tmp_path / "f.csv")]) == 2
+    assert "--feet" in capsys.readouterr().err
 
 
 # ------------------------------------------------------------ could not run it (1)

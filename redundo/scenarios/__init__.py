@@ -9,11 +9,17 @@ from collections.abc import Callable
 
 from ..errors import ScenarioError
 from ..runlog import RunLog
+from .gait_scenarios import climb_step, disturbance, feet_file, walk
 from .step_prep import step_prep
 
-__all__ = ["SCENARIOS", "get_scenario", "step_prep"]
+__all__ = ["SCENARIOS", "get_scenario", "step_prep", "climb_step", "walk", "disturbance", "feet_file"]
 
-SCENARIOS: dict[str, Callable[..., RunLog]] = {"step-prep": step_prep}
+SCENARIOS: dict[str, Callable[..., RunLog]] = {
+    "step-prep": step_prep,
+    "climb-step": climb_step,
+    "walk": walk,
+    "disturbance": disturbance,
+}
 
 
 def get_scenario(name: str) -> Callable[..., RunLog]:
