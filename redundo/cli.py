@@ -4,6 +4,8 @@
                               [--out run.json] [--every N] [--plot fig.png] [--joints-csv F]
                               [scenario options]
     redundo simulate --feet FILE [...]      # your own feet trajectory (CSV or JSON)
+    redundo view RUN.json [--html out.html] [--live] [--port P]
+    redundo view --urdf PATH [--spec PATH]  # any robot in its stance
 
 Exit status: 0 when the run was done (whatever it shows), 1 when it could not be
 done (bad URDF, spec or input: the message says which value and what is valid),
@@ -125,6 +127,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--every", type=_positive_int, default=1,
                      help="keep one step in N in the run log (the last is always kept)")
     sim.add_argument("--plot", type=Path, default=None, help="write the figure here (PNG/SVG/PDF)")
+    sim.add_argument("--html", type=Path, default=None,
+                     help="write the run as one self-contained HTML page (meshcat; opens from disk)")
     sim.add_argument("--joints-csv", type=Path, default=None,
                      help="write the timed joint trajectory (one row per sample) here")
     gait = sim.add_argument_group(
@@ -155,6 +159,10 @@ def build_parser() -> argparse.ArgumentParser:
                       help="climb-step, walk: build the CoM constraint on the chassis alone (the "
                            "classical assumption), and log the true margin beside what it believed")
     sim.set_defaults(handler=_simulate, subparser=sim)
+
+    from .viewer.command import add_view_command
+
+    add_view_command(commands)
     return parser
 
 
@@ -185,6 +193,7 @@ def _simulate(args: argparse.Namespace) -> int:
     check_output(args.out, "--out")
     check_output(args.plot, "--plot", FIGURE_SUFFIXES)
     check_output(args.joints_csv, "--joints-csv", ("csv",))
+    check_output(args.html, "--html", ("html", "htm"))
     name = "feet" if args.feet is not None else args.scenario
     scenario: Callable[..., Any] = feet_file if name == "feet" else get_scenario(name)
     options = _scenario_options(args, name)
@@ -206,6 +215,11 @@ def _simulate(args: argparse.Namespace) -> int:
 
         plot_run(robot, log, args.plot)
         print(f"wrote {args.plot}")
+    if args.html is not None:
+        from .viewer import export_html
+
+        export_html(robot, log, args.html)
+        print(f"wrote {args.html}")
     return 0
 
 

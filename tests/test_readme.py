@@ -49,19 +49,23 @@ def _shell_lines() -> list[list[str]]:
 
 
 def test_shell_examples_run(tmp_path):
-    """Every command of the README after the quick start, in order, in a scratch folder."""
+    """Every command of the README after the quick start, in order, in a scratch folder
+    (with a copy of the example files the README's commands name)."""
+    import shutil
+
+    shutil.copytree(ROOT / "tools" / "examples", tmp_path / "tools" / "examples")
     ran = 0
     for words in _shell_lines():
         if words[0] == ".venv/bin/redundo":
             argv = [sys.executable, "-m", "redundo", *words[1:]]
-        elif words[:2] == ["python", "tools/make_variant.py"]:
-            argv = [sys.executable, str(ROOT / "tools" / "make_variant.py"), *words[2:]]
+        elif words[0] == "python" and words[1].startswith("tools/") and words[1].endswith(".py"):
+            argv = [sys.executable, str(ROOT / words[1]), *words[2:]]
         else:
             pytest.fail(f"the README shows a command this test does not know how to run: {words}")
         done = subprocess.run(argv, cwd=tmp_path, capture_output=True, text=True, timeout=300)
         assert done.returncode == 0, f"{' '.join(words)} failed:\n{done.stderr}"
         ran += 1
-    assert ran >= 5
+    assert ran >= 10
     assert (tmp_path / "out" / "variants" / "four.urdf").is_file()
     assert (tmp_path / "out" / "law.png").stat().st_size > 10_000
 

@@ -6,6 +6,12 @@ cd "$(dirname "$0")/.."
 python3 -m venv .venv
 .venv/bin/python -m pip install --quiet --upgrade pip
 .venv/bin/python -m pip install --quiet -e ".[test]"
+# The viewer's browser test drives Debian's chromium through playwright (which downloads
+# no browser): install it with apt when it is missing (as root, e.g. on CI).
+if [ ! -x /usr/bin/chromium ]; then
+    DEBIAN_FRONTEND=noninteractive apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium
+fi
 .venv/bin/ruff check redundo tools tests
 .venv/bin/mypy redundo
 .venv/bin/python -m pytest "$@"

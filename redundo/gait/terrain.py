@@ -31,6 +31,8 @@ class Step:
             raise InputError(f"step x = {self.x!r}: must be a finite number [m]")
         if not (isinstance(self.height, (int, float)) and math.isfinite(self.height)) or self.height < 0:
             raise InputError(f"step height = {self.height!r}: must be a finite number >= 0 [m]")
+        object.__setattr__(self, "x", float(self.x))  # plain floats: the run log's header is JSON
+        object.__setattr__(self, "height", float(self.height))
 
 
 @dataclass(frozen=True)
@@ -39,7 +41,8 @@ class Terrain:
     steps: tuple[Step, ...] = field(default_factory=tuple)
 
     def __post_init__(self) -> None:
-        if not math.isfinite(self.ground):
+        if isinstance(self.ground, bool) or not isinstance(self.ground, (int, float)) \
+                or not math.isfinite(self.ground):
             raise InputError(f"ground = {self.ground!r}: must be finite [m]")
         xs = [s.x for s in self.steps]
         if xs != sorted(xs):

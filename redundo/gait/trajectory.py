@@ -90,16 +90,16 @@ class FeetTrajectory:
             raise InputError(f"feet trajectory times of shape {t.shape}: need at least one sample")
         if not np.all(np.isfinite(t)):
             bad = int(np.flatnonzero(~np.isfinite(t))[0])
-            raise InputError(f"feet trajectory time t[{bad}] = {t[bad]!r}: must be finite")
+            raise InputError(f"feet trajectory time t[{bad}] = {float(t[bad])!r}: must be finite")
         if n > 1 and not np.all(np.diff(t) > 0):
             bad = int(np.flatnonzero(np.diff(t) <= 0)[0])
-            raise InputError(f"feet trajectory times must increase: t[{bad}] = {t[bad]!r}, "
-                             f"t[{bad + 1}] = {t[bad + 1]!r}")
+            raise InputError(f"feet trajectory times must increase: t[{bad}] = {float(t[bad])!r}, "
+                             f"t[{bad + 1}] = {float(t[bad + 1])!r}")
         if positions.shape != (n, len(self.feet), 3):
             raise InputError(f"feet positions of shape {positions.shape}: need ({n}, {len(self.feet)}, 3)")
         if not np.all(np.isfinite(positions)):
             bad = int(np.flatnonzero(~np.all(np.isfinite(positions), axis=(1, 2)))[0])
-            raise InputError(f"feet positions at sample {bad} (t = {t[bad]!r}) are not finite")
+            raise InputError(f"feet positions at sample {bad} (t = {float(t[bad])!r}) are not finite")
         for name, column in (("contacts", self.contacts), ("stance", self.stance), ("phase", self.phase)):
             if len(column) != n:
                 raise InputError(f"feet trajectory has {n} samples but {len(column)} {name}")
@@ -210,7 +210,7 @@ def read_feet_file(path: str | Path, spec: Spec) -> FeetTrajectory:
             raise InputError(f"feet file {str(path)!r} is not valid JSON: {exc}") from exc
         if not isinstance(document, dict) or document.get("kind") != KIND or document.get("format") != FORMAT:
             raise InputError(f"feet file {str(path)!r}: needs \"kind\": \"{KIND}\" and \"format\": {FORMAT}")
-        if list(document.get("feet", [])) != list(feet):
+        if not isinstance(document.get("feet"), list) or list(document["feet"]) != list(feet):
             raise InputError(f"feet file {str(path)!r}: feet {document.get('feet')!r}; this robot's are "
                              f"{list(feet)}")
         samples = document.get("samples")
@@ -225,6 +225,9 @@ def read_feet_file(path: str | Path, spec: Spec) -> FeetTrajectory:
                 raise InputError(f"{where}: missing {missing}")
             t.append(_number(sample["t"], f"{where} t"))
             phase.append(str(sample.get("phase", "")))
+            for key in ("contacts", "stance"):
+                if key in sample and not isinstance(sample[key], list):
+                    raise InputError(f"{where}: {key} = {sample[key]!r}: must be a list of foot names")
             c = _names(" ".join(map(str, sample["contacts"])), f"{where} contacts", feet)
             s = _names(" ".join(map(str, sample.get("stance") or c)), f"{where} stance", feet)
             contacts.append(c)

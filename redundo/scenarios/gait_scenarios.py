@@ -81,17 +81,21 @@ class Payload:
     law learns about only through the kinematic state (the CoM and its Jacobian)."""
 
     def __init__(self, mass: float, offset: tuple[float, float, float]):
-        if not (isinstance(mass, (int, float)) and math.isfinite(mass)) or mass <= 0:
+        if (isinstance(mass, bool) or not isinstance(mass, (int, float)) or not math.isfinite(mass)
+                or mass <= 0):
             raise InputError(f"payload mass = {mass!r}: must be a finite number > 0 [kg]")
-        offset = tuple(float(v) for v in offset)  # type: ignore[assignment]
-        if len(offset) != 3 or not all(math.isfinite(v) for v in offset):
-            raise InputError(f"payload offset = {offset!r}: must be 3 finite numbers [m]")
+        if (not isinstance(offset, (tuple, list, np.ndarray)) or len(offset) != 3
+                or not all(isinstance(v, (int, float, np.floating)) and not isinstance(v, bool)
+                           and math.isfinite(v) for v in offset)):
+            raise InputError(f"payload offset = {offset!r}: must be 3 finite numbers X, Y, Z [m]")
         self.mass = float(mass)
-        self.offset = np.array(offset)
+        self.offset = np.array([float(v) for v in offset])
         self._saved: pin.Inertia | None = None
         self._joint = 0
 
     def attach(self, robot: Robot) -> None:
+        if self._saved is not None:
+            raise InputError("this payload is already on the robot: detach it first")
         frame = robot.model.frames[robot.chassis_frame]
         self._joint = int(frame.parentJoint)
         self._saved = robot.model.inertias[self._joint].copy()

@@ -1,0 +1,203 @@
+"""The ``view`` command: look at a run or a robot in a browser.
+
+    redundo view RUN.json [--html OUT.html] [--live] [--port P] [--rate R] [--time step|sample]
+                          [--urdf PATH] [--spec PATH]
+    redundo view --urdf PATH [--spec PATH] [--html OUT.html] [--live] [--port P]
+
+A run log is shown with the robot it was made with (the header's URDF and spec;
+``--urdf``/``--spec`` override them), as an animation. ``--urdf``/``--spec`` alone show
+the robot in the stance redundo computes for it. ``--html`` writes one self-contained
+page (no server needed); ``--live`` starts meshcat's server on 127.0.0.1 and serves
+until Ctrl-C. With neither, the page is written beside the run log (``RUN.html``) or,
+for a robot, as ``<urdf stem>-stance.html`` in the current folder.
+
+:func:`add_view_command` adds the command to ``redundo``'s sub-commands;
+``python -m redundo.viewer`` runs it alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import math
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..errors import InputError, RedundoError, RunLogError
+from .errors import ViewerError
+from .export import HTML_SUFFIXES
+from .scene import TIME_MODES
+from .server import DEFAULT_PORT
+
+__all__ = ["add_view_command", "view_command", "add_view_arguments", "main"]
+
+
+def _port(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if not 0 <= value <= 65535:
+        raise argparse.ArgumentTypeError(f"{value} must be in [0, 65535] (0: any free port)")
+    return value
+
+
+def _rate(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{value} must be a finite number > 0")
+    return value
+
+
+def add_view_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``view`` command's arguments, on *parser*."""
+    parser.add_argument("run", nargs="?", type=Path, default=None, metavar="RUN.json",
+                        help="run log to show (written by `redundo simulate --out`)")
+    parser.add_argument("--urdf", type=Path, default=None,
+                        help="robot URDF: alone, show it in its stance; with RUN.json, instead of "
+                             "the run's")
+    parser.add_argument("--spec", type=Path, default=None,
+                        help="robot spec TOML (default: the .toml beside the URDF)")
+    parser.add_argument("--html", type=Path, default=None, metavar="OUT.html",
+                        help="write one self-contained HTML page (opens from disk, no server)")
+    parser.add_argument("--live", action="store_true",
+                        help="start meshcat's server on 127.0.0.1, print its URL, serve until Ctrl-C")
+    parser.add_argument("--port", type=_port, default=None,
+                        help=f"--live: web port on 127.0.0.1 (default {DEFAULT_PORT}; 0: any free port)")
+    parser.add_argument("--rate", type=_rate, default=30.0,
+                        help="animation frames per second (default 30)")
+    parser.add_argument("--time", choices=TIME_MODES, default="step",
+                        help="one animation frame per inner step (default) or per trajectory sample")
+
+
+def add_view_command(commands: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``view`` to ``redundo``'s sub-commands (its handler: :func:`view_command`)."""
+    view = commands.add_parser(
+        "view", help="look at a run or a robot in a browser (meshcat)",
+        description="Show a run log as an animation, or a robot in its stance, with meshcat: the "
+                    "robot, the terrain, the CoM and its projection, the support region (red when "
+                    "the CoM projection is outside), the feet targets and the CoM path. Writes a "
+                    "self-contained HTML page, or serves it live on 127.0.0.1.")
+    add_view_arguments(view)
+    view.set_defaults(handler=view_command)
+
+
+def _check_html(path: Path) -> None:
+    """Refuse an HTML output before any work."""
+    if path.suffix.lower().lstrip(".") not in HTML_SUFFIXES:
+        raise InputError(f"--html {str(path)!r}: unknown suffix {path.suffix!r}; valid: "
+                         + ", ".join("." + s for s in HTML_SUFFIXES))
+    if path.is_dir():
+        raise InputError(f"--html {str(path)!r} is a folder; give a file path")
+    existing = path.parent if str(path.parent) else Path(".")
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir() or not os.access(existing, os.W_OK):
+        raise InputError(f"--html {str(path)!r}: cannot write into {str(existing)!r}")
+
+
+def _recorded_path(header: dict[str, Any], key: str) -> Path | None:
+    record = header.get(key)
+    if record is None:
+        return None
+    if not isinstance(record, dict) or not isinstance(record.get("path"), str):
+        raise RunLogError(f"run log header: {key} = {record!r}; expected {{\"path\": ..., \"sha256\": ...}}")
+    return Path(record["path"])
+
+
+def _robot_of_run(header: dict[str, Any], urdf: Path | None, spec: Path | None) -> Any:
+    from ..robot import load_robot
+
+    if urdf is not None or spec is not None:
+        return load_robot(urdf, spec)
+    urdf_path = _recorded_path(header, "urdf")
+    if urdf_path is None:
+        raise RunLogError("the run log header names no URDF; pass --urdf (and --spec)")
+    robot = load_robot(urdf_path, _recorded_path(header, "spec"))
+    recorded = header["urdf"].get("sha256")
+    if recorded and hashlib.sha256(urdf_path.read_bytes()).hexdigest() != recorded:
+        print(f"redundo: warning: {urdf_path} changed since the run (sha256 differs); showing it as it "
+              "is now", file=sys.stderr)
+    return robot
+
+
+def _stance(robot: Any) -> Any:
+    from ..stance import stance
+
+    try:
+        return stance(robot)
+    except RedundoError as exc:
+        print(f"redundo: warning: no stance for {robot.model.name} ({exc}); showing its neutral "
+              "configuration (every joint at the middle of its limits)", file=sys.stderr)
+        return robot.neutral()
+
+
+def view_command(args: argparse.Namespace) -> int:
+    """Run ``redundo view`` (exit status 0; bad input raises a RedundoError)."""
+    from .. import runlog
+    from ..robot import load_robot
+    from .export import export_configuration_html, export_html
+    from .live import LiveViewer
+
+    if args.run is None and args.urdf is None and args.spec is None:
+        raise InputError("nothing to view: give a run log (redundo view RUN.json) or a robot "
+                         "(redundo view --urdf PATH [--spec PATH])")
+    if args.port is not None and not args.live:
+        raise InputError(f"--port {args.port} applies to --live only")
+    if args.html is not None:
+        _check_html(args.html)
+    log = None
+    if args.run is not None:
+        log = runlog.read(args.run)
+        robot = _robot_of_run(log.header, args.urdf, args.spec)
+    else:
+        robot = load_robot(args.urdf, args.spec)
+    html = args.html
+    if html is None and not args.live:
+        html = (args.run.with_suffix(".html") if args.run is not None
+                else Path(f"{robot.urdf_path.stem}-stance.html"))
+        _check_html(html)
+    q = _stance(robot) if log is None else robot.neutral()
+    title = f"{robot.model.name} - stance"
+    if html is not None:
+        if log is not None:
+            export_html(robot, log, html, rate=args.rate, time=args.time)
+        else:
+            export_configuration_html(robot, q, html, title=title)
+        print(f"wrote {html} (open {html.resolve().as_uri()} in a browser)")
+    if args.live:
+        port = DEFAULT_PORT if args.port is None else args.port
+        with LiveViewer(robot, port=port) as live:
+            try:  # Ctrl-C at any time stops the server and ends the command normally
+                if log is not None:
+                    live.show_run(log, rate=args.rate, time=args.time)
+                else:
+                    live.show_configuration(q, title=title)
+                print("serving on 127.0.0.1 only; Ctrl-C to stop", flush=True)
+                code = live.wait()
+            except KeyboardInterrupt:
+                return 0
+            if code != 0:
+                raise ViewerError(f"the meshcat server stopped on its own with status {code}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m redundo.viewer ...``: the ``view`` command alone."""
+    parser = argparse.ArgumentParser(prog="redundo view", description="Look at a run or a robot "
+                                     "in a browser (meshcat).")
+    add_view_arguments(parser)
+    args = parser.parse_args(argv)
+    try:
+        return view_command(args)
+    except RedundoError as exc:
+        print(f"redundo: error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        print(f"redundo: error: {exc}", file=sys.stderr)
+        return 1

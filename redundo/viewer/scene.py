@@ -1,0 +1,635 @@
+"""What the viewer shows, and drawing it into a meshcat scene.
+
+A :class:`Scene` is computed from a robot and a run log (:func:`scene_of_run`) or from
+one configuration (:func:`scene_of_configuration`): the terrain, the distinct support
+regions met along the run, and one :class:`Frame` per shown step (the robot's visuals,
+the CoM and its projection on the ground, the feet targets, which support region
+holds and whether the CoM projection is inside it).
+
+:class:`SceneDrawer` draws a scene into any ``meshcat.Visualizer``: one connected to a
+live server (:mod:`redundo.viewer.live`) or one that records commands for an HTML
+file (:mod:`redundo.viewer.export`). The nodes, under ``/meshcat``:
+
+================================  ================================================
+``robot/visuals/<geometry>``      the URDF's visuals (Pinocchio's names)
+``redundo/com``                   the CoM marker, a sphere at the CoM
+``redundo/com_projection``        the CoM's projection on the ground below it
+``redundo/com_drop``              a vertical line from the CoM down to it
+``redundo/com_path``              a line through the CoM of every frame
+``redundo/feet_targets/<foot>``   each foot's target (the step's task vector)
+``redundo/support/<n>/inside``    support region *n* in green: shown while it holds
+                                  and the CoM projection is inside it
+``redundo/support/<n>/outside``   the same region in red: shown while it holds and
+                                  the CoM projection is outside (``com_margin < 0``)
+``redundo/terrain/ground``        the ground; ``redundo/terrain/step_<j>`` each step
+================================  ================================================
+
+A support region is a thin slab whose bottom face is the region, at the height of the
+feet it names (``contacts``), or of the terrain when it names none: an interval of
+world x for planar robots (``{"kind": "interval", "lo", "hi"}``, drawn across the
+feet's y), a convex polygon for 3D robots (``{"kind": "polygon", "vertices":
+[[x, y], ...]}``).
+
+The terrain comes from the run log header's ``terrain`` entry, ``{"ground": g,
+"steps": [{"x": x_edge, "height": h}, ...]}``, read as the gait's terrain writes it
+(``redundo.gait.terrain``): the ground is at z = g, and each step raises it by its h
+from its x_edge on (a staircase is several steps). Without the entry the ground is
+flat at z = 0.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..robot import Robot
+from ..runlog import RunLog
+from .errors import ViewerError
+from .visuals import RobotVisuals
+
+__all__ = ["Terrain", "SupportShape", "SupportRegistry", "Frame", "Scene", "SceneDrawer",
+           "scene_of_run", "scene_of_configuration", "frame_of_step", "support_shape",
+           "stance_support", "polygon_margin", "convex_hull", "TIME_MODES", "COM", "COM_PROJECTION",
+           "COM_PATH", "COM_DROP", "FEET_TARGETS", "SUPPORT", "TERRAIN"]
+
+TIME_MODES = ("step", "sample")
+"""Animation time: one frame per inner step (key = ``k``) or per trajectory sample
+(key = ``i``, the last step of each sample)."""
+
+COM = "redundo/com"
+COM_PROJECTION = "redundo/com_projection"
+COM_PATH = "redundo/com_path"
+COM_DROP = "redundo/com_drop"
+FEET_TARGETS = "redundo/feet_targets"
+SUPPORT = "redundo/support"
+TERRAIN = "redundo/terrain"
+
+INSIDE_COLOUR = 0x4E9A06
+OUTSIDE_COLOUR = 0xCC0000
+COM_COLOUR = 0xF57900
+PROJECTION_COLOUR = 0xCE5C00
+TARGET_COLOUR = 0x06989A
+PATH_COLOUR = 0xF57900
+GROUND_COLOUR = 0xBABDB6
+STEP_COLOUR = 0x888A85
+
+SUPPORT_THICKNESS = 0.004
+"""[m] the support slab rises this much above the region it shows."""
+SUPPORT_MARGIN_Y = 0.04
+"""[m] a planar robot's support interval is drawn this far beyond the feet's y on each side."""
+
+
+def _finite(value: Any, what: str, shape: tuple[int, ...] | None = None) -> np.ndarray:
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise ViewerError(f"{what} = {value!r}: not numbers") from None
+    if shape is not None and array.shape != shape:
+        raise ViewerError(f"{what} has shape {array.shape}; expected {shape}")
+    if not np.all(np.isfinite(array)):
+        raise ViewerError(f"{what} = {value!r}: has non-finite entries")
+    return array
+
+
+def _translation(point: Sequence[float] | np.ndarray) -> np.ndarray:
+    matrix = np.eye(4)
+    matrix[:3, 3] = np.asarray(point, dtype=float)
+    return matrix
+
+
+# ---------------------------------------------------------------------------- terrain
+@dataclass(frozen=True)
+class Terrain:
+    """Flat ground at z = ``ground``; each step ``(x_edge, height)`` raises it by
+    ``height`` from ``x_edge`` on (in world x)."""
+
+    ground: float = 0.0
+    steps: tuple[tuple[float, float], ...] = ()
+
+    def height(self, x: float) -> float:
+        """Ground height [m] at world x [m]."""
+        return self.ground + sum(h for edge, h in self.steps if x >= edge)
+
+    @classmethod
+    def from_header(cls, header: Mapping[str, Any]) -> Terrain:
+        """The run log header's ``terrain`` entry (flat ground at 0 when absent)."""
+        entry = header.get("terrain")
+        if entry is None:
+            return cls()
+        if not isinstance(entry, Mapping):
+            raise ViewerError(f"run log header: terrain = {entry!r}; expected "
+                              '{"ground": z, "steps": [{"x": x_edge, "height": h}, ...]}')
+        ground = float(_finite(entry.get("ground", 0.0), "terrain ground", ()))
+        raw = entry.get("steps", [])
+        if not isinstance(raw, list):
+            raise ViewerError(f"run log header: terrain steps = {raw!r}; expected a list of "
+                              '{"x": x_edge, "height": h}')
+        steps = []
+        for j, step in enumerate(raw):
+            if not isinstance(step, Mapping) or "x" not in step or "height" not in step:
+                raise ViewerError(f"run log header: terrain step {j} = {step!r}; expected "
+                                  '{"x": x_edge, "height": h}')
+            steps.append((float(_finite(step["x"], f"terrain step {j} x", ())),
+                          float(_finite(step["height"], f"terrain step {j} height", ()))))
+        return cls(ground, tuple(sorted(steps)))
+
+    def pieces(self, x_lo: float, x_hi: float) -> list[tuple[float, float, float]]:
+        """(x0, x1, top z) of each flat piece of ground over [x_lo, x_hi]."""
+        edges = [x_lo] + [e for e, _ in self.steps if x_lo < e < x_hi] + [x_hi]
+        return [(a, b, self.height(0.5 * (a + b))) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+
+
+# --------------------------------------------------------------------- support shapes
+def convex_hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull of 2D points, counter-clockwise (Andrew's monotone chain)."""
+    pts = sorted({(float(x), float(y)) for x, y in np.asarray(points, dtype=float)})
+    if len(pts) <= 2:
+        return np.array(pts, dtype=float).reshape(-1, 2)
+
+    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower: list[tuple[float, float]] = []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 1e-15:
+            lower.pop()
+        lower.append(p)
+    upper: list[tuple[float, float]] = []
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 1e-15:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1], dtype=float)
+
+
+def _counter_clockwise(vertices: np.ndarray) -> np.ndarray:
+    centre = vertices.mean(axis=0)
+    angles = np.arctan2(vertices[:, 1] - centre[1], vertices[:, 0] - centre[0])
+    return vertices[np.argsort(angles)]
+
+
+def polygon_margin(point_xy: Sequence[float] | np.ndarray, vertices: np.ndarray) -> float:
+    """Signed distance [m] of a point to a convex counter-clockwise polygon's edges: the
+    smallest distance to an edge's line, > 0 inside (its sign is exact; outside, near a
+    corner, it is not the Euclidean distance)."""
+    p = np.asarray(point_xy, dtype=float)[:2]
+    margins = []
+    for a, b in zip(vertices, np.roll(vertices, -1, axis=0), strict=True):
+        edge = b - a
+        length = float(np.hypot(*edge))
+        if length == 0.0:
+            continue
+        inward = np.array([-edge[1], edge[0]]) / length
+        margins.append(float(inward @ (p - a)))
+    return min(margins) if margins else -math.inf
+
+
+@dataclass(frozen=True)
+class SupportShape:
+    """A support region as drawn: a convex polygon of world (x, y) at height *z*."""
+
+    kind: str
+    vertices: np.ndarray
+    """(n, 2), counter-clockwise [m]."""
+    z: float
+    contacts: tuple[str, ...] = ()
+
+    @property
+    def key(self) -> tuple[object, ...]:
+        return (self.kind, tuple(np.round(self.vertices, 9).ravel().tolist()), round(self.z, 9),
+                self.contacts)
+
+    def slab(self, thickness: float = SUPPORT_THICKNESS) -> tuple[np.ndarray, np.ndarray]:
+        """Vertices (2n, 3) and triangles of the slab over the polygon: the bottom face
+        (first n vertices) at z, the top one *thickness* above."""
+        n = len(self.vertices)
+        bottom = np.column_stack([self.vertices, np.full(n, self.z)])
+        top = bottom + [0.0, 0.0, thickness]
+        faces = [[0, j, j + 1] for j in range(1, n - 1)]
+        faces += [[n, n + j + 1, n + j] for j in range(1, n - 1)]
+        for j in range(n):
+            a, b = j, (j + 1) % n
+            faces += [[a, b, n + b], [a, n + b, n + a]]
+        return np.vstack([bottom, top]), np.array(faces)
+
+
+def support_shape(support: Mapping[str, Any], robot: Robot, feet_targets: np.ndarray,
+                  feet_y: np.ndarray, terrain: Terrain, what: str = "support") -> SupportShape:
+    """The drawn shape of a run log step's ``support`` entry.
+
+    *feet_targets* (nfeet, 3) gives the height of the feet the region names; *feet_y*
+    the y extent of a planar robot's interval.
+    """
+    if not isinstance(support, Mapping) or "kind" not in support:
+        raise ViewerError(f"{what} = {support!r}: expected a dictionary with a \"kind\"")
+    contacts = support.get("contacts") or []
+    names = robot.spec.foot_names
+    unknown = [c for c in contacts if c not in names]
+    if unknown:
+        raise ViewerError(f"{what}: contacts {unknown} are not feet of {robot.model.name}; "
+                          f"its feet are {list(names)}")
+    kind = support["kind"]
+    if kind == "interval":
+        lo = float(_finite(support.get("lo"), f"{what} lo", ()))
+        hi = float(_finite(support.get("hi"), f"{what} hi", ()))
+        if not lo < hi:
+            raise ViewerError(f"{what}: interval [{lo}, {hi}] needs lo < hi")
+        y0, y1 = float(np.min(feet_y)) - SUPPORT_MARGIN_Y, float(np.max(feet_y)) + SUPPORT_MARGIN_Y
+        vertices = np.array([[lo, y0], [hi, y0], [hi, y1], [lo, y1]])
+    elif kind == "polygon":
+        vertices = _finite(support.get("vertices"), f"{what} vertices")
+        if vertices.ndim != 2 or vertices.shape[1] != 2 or len(vertices) < 3:
+            raise ViewerError(f"{what}: polygon vertices of shape {vertices.shape}; "
+                              "need at least 3 [x, y] pairs")
+        vertices = _counter_clockwise(vertices)
+    else:
+        raise ViewerError(f"{what}: kind {kind!r}; valid: ['interval', 'polygon']")
+    if contacts:
+        z = float(np.mean([feet_targets[names.index(c), 2] for c in contacts]))
+    else:
+        z = terrain.height(float(vertices[:, 0].mean()))
+    return SupportShape(str(kind), vertices, z, tuple(contacts))
+
+
+# --------------------------------------------------------------------------- frames
+@dataclass(frozen=True, eq=False)
+class Frame:
+    """One shown configuration."""
+
+    key: float
+    """animation frame number: the inner step ``k`` or the sample ``i``."""
+    step: int
+    """index of the step in the run log's ``steps``."""
+    q: np.ndarray
+    visuals: tuple[np.ndarray, ...]
+    """world placement (4, 4) of each visual, without mesh scale."""
+    com: np.ndarray
+    com_projection: np.ndarray
+    """(3,) the CoM's projection on the terrain below it [m]."""
+    feet_targets: np.ndarray
+    """(nfeet, 4, 4) pose of each foot target: the task's position (and pitch, if in the task)."""
+    support: int
+    """index into :attr:`Scene.supports`, -1 for none."""
+    inside: bool
+    """the CoM projection is inside the support region (``com_margin >= 0``)."""
+
+
+@dataclass(frozen=True, eq=False)
+class Scene:
+    """Everything one view shows."""
+
+    title: str
+    robot: Robot
+    terrain: Terrain
+    supports: tuple[SupportShape, ...]
+    frames: tuple[Frame, ...]
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """World box [m] holding every frame's visuals, CoM, feet targets and supports."""
+        points = []
+        for frame in self.frames:
+            points += [T[:3, 3] for T in frame.visuals]
+            points += [frame.com, frame.com_projection]
+            points += list(frame.feet_targets[:, :3, 3])
+        for shape in self.supports:
+            points += [np.array([x, y, shape.z]) for x, y in shape.vertices]
+        if not points:
+            return np.zeros(3), np.zeros(3)
+        stacked = np.array(points)
+        return stacked.min(axis=0), stacked.max(axis=0)
+
+
+def _feet_target_poses(robot: Robot, target: np.ndarray, feet_position: np.ndarray) -> np.ndarray:
+    """Poses of the feet targets from a task vector; a planar robot's target has no y,
+    taken from the foot frame."""
+    nfeet = len(robot.feet_frames)
+    if target.size != robot.task_size:
+        raise ViewerError(f"feet_target has {target.size} entries; {robot.model.name}'s task has "
+                          f"{robot.task_size} ({nfeet} feet)")
+    per_foot = robot.task_size // nfeet
+    poses = np.tile(np.eye(4), (nfeet, 1, 1))
+    for n, row in enumerate(target.reshape(nfeet, per_foot)):
+        if robot.planar:
+            poses[n, :3, 3] = [row[0], feet_position[n, 1], row[1]]
+            if per_foot == 3:
+                c, s = math.cos(row[2]), math.sin(row[2])
+                poses[n, :3, :3] = [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
+        else:
+            poses[n, :3, 3] = row[:3]
+    return poses
+
+
+class SupportRegistry:
+    """The distinct support regions met so far, each drawn once."""
+
+    def __init__(self) -> None:
+        self.shapes: list[SupportShape] = []
+        self._index: dict[tuple[object, ...], int] = {}
+
+    def index(self, shape: SupportShape) -> int:
+        key = shape.key
+        if key not in self._index:
+            self._index[key] = len(self.shapes)
+            self.shapes.append(shape)
+        return self._index[key]
+
+
+def frame_of_step(robot: Robot, visuals: RobotVisuals, step: Mapping[str, Any], n: int, key: float,
+                  terrain: Terrain, supports: SupportRegistry) -> Frame:
+    """The frame of run log step *n* (a run log entry, see :mod:`redundo.runlog`)."""
+    what = f"run log step {n} (k = {step.get('k')!r})"
+    q = _finite(step.get("q"), f"{what}: q")
+    if q.shape != (robot.nq,):
+        raise ViewerError(f"{what}: q has {q.size} entries; {robot.model.name} has nq = {robot.nq}. "
+                          "Was the run made with another robot? Pass its --urdf and --spec")
+    pose = visuals.pose(q)
+    com = _finite(step.get("com"), f"{what}: com", (3,))
+    target = _finite(step.get("feet_target"), f"{what}: feet_target").ravel()
+    feet_targets = _feet_target_poses(robot, target, pose.feet_position)
+    support = -1
+    if step.get("support") is not None:
+        shape = support_shape(step["support"], robot, feet_targets[:, :3, 3], pose.feet_position[:, 1],
+                              terrain, f"{what}: support")
+        support = supports.index(shape)
+    margin = float(_finite(step.get("com_margin", 0.0), f"{what}: com_margin", ()))
+    projection = np.array([com[0], com[1], terrain.height(float(com[0]))])
+    return Frame(key=float(key), step=n, q=q, visuals=pose.visuals, com=com, com_projection=projection,
+                 feet_targets=feet_targets, support=support, inside=margin >= 0.0)
+
+
+def _selected_steps(log: RunLog, time: str) -> list[tuple[int, float]]:
+    """(index in log.steps, animation key) of the steps shown, keys increasing."""
+    if time not in TIME_MODES:
+        raise ViewerError(f"time = {time!r}; valid: {list(TIME_MODES)}")
+    if not log.steps:
+        raise ViewerError("the run log has no steps: nothing to show")
+    field = "k" if time == "step" else "i"
+    last: dict[float, int] = {}
+    for n, step in enumerate(log.steps):
+        key = float(_finite(step.get(field), f"run log step {n}: {field}", ()))
+        last[key] = n  # the last step of a sample is where its inner loop ended
+    if time == "step" and len(last) != len(log.steps):
+        raise ViewerError("the run log repeats inner step numbers k; cannot use time = 'step' "
+                          "(try time = 'sample')")
+    return sorted(((n, key) for key, n in last.items()), key=lambda item: item[1])
+
+
+def scene_of_run(robot: Robot, visuals: RobotVisuals, log: RunLog, time: str = "step") -> Scene:
+    """The scene of a run log: a frame per inner step (``time = "step"``) or per sample."""
+    terrain = Terrain.from_header(log.header)
+    supports = SupportRegistry()
+    frames = tuple(frame_of_step(robot, visuals, log.steps[n], n, key, terrain, supports)
+                   for n, key in _selected_steps(log, time))
+    header = log.header
+    title = " - ".join(str(x) for x in (header.get("scenario"), header.get("robot", robot.model.name),
+                                        f"solver {header.get('solver')}") if x is not None)
+    return Scene(title, robot, terrain, tuple(supports.shapes), frames)
+
+
+def stance_support(robot: Robot, feet_position: np.ndarray, feet_rotation: np.ndarray,
+                   com: np.ndarray) -> tuple[dict[str, Any] | None, float]:
+    """The support region of all feet at a configuration and the CoM's margin in it:
+    the interval of :func:`redundo.support.support_from_feet` for planar robots, the
+    convex hull of the soles for 3D ones (None when the feet span no area)."""
+    spec = robot.spec
+    if robot.planar:
+        from ..errors import InputError
+        from ..support import support_from_feet
+
+        try:
+            region = support_from_feet(spec, feet_position, spec.foot_names)
+        except InputError:  # point feet at one x: no interval to draw
+            return None, 0.0
+        return region.to_dict(), float(region.margin(com))
+    corners = []
+    for foot, p, R in zip(spec.feet, feet_position, feet_rotation, strict=True):
+        half_l, half_w = 0.5 * foot.sole.length, 0.5 * foot.sole.width
+        local = {"point": [(0.0, 0.0)], "segment": [(-half_l, 0.0), (half_l, 0.0)]}.get(
+            foot.sole.kind, [(-half_l, -half_w), (half_l, -half_w), (half_l, half_w), (-half_l, half_w)])
+        corners += [(R @ [x, y, 0.0] + p)[:2] for x, y in local]
+    hull = convex_hull(np.array(corners))
+    if len(hull) < 3:
+        return None, 0.0
+    support = {"kind": "polygon", "vertices": hull.tolist(), "contacts": list(spec.foot_names)}
+    return support, polygon_margin(com, hull)
+
+
+def scene_of_configuration(robot: Robot, visuals: RobotVisuals, q: np.ndarray,
+                           title: str | None = None) -> Scene:
+    """The scene of one configuration: the feet targets where the feet are, the support
+    region of all feet."""
+    from ..state import compute_state
+
+    q = robot.check_configuration(q)
+    state = compute_state(robot, q)
+    support, margin = stance_support(robot, state.feet_position, state.feet_rotation, state.com)
+    step = {"k": 0, "i": 0, "q": q.tolist(), "com": state.com.tolist(), "feet_target": state.task.tolist(),
+            "support": support, "com_margin": margin}
+    supports = SupportRegistry()
+    frame = frame_of_step(robot, visuals, step, 0, 0.0, Terrain(), supports)
+    return Scene(title or f"{robot.model.name} - stance", robot, Terrain(), tuple(supports.shapes),
+                 (frame,))
+
+
+# -------------------------------------------------------------------------- drawing
+def _three(point: np.ndarray) -> list[float]:
+    """World (z up) -> three.js coordinates of meshcat's camera frame (y up)."""
+    return [float(point[0]), float(point[2]), float(-point[1])]
+
+
+def _js_quaternion(matrix: np.ndarray) -> list[float]:
+    """three.js quaternion (x, y, z, w) of a transform's rotation (Pinocchio's order too)."""
+    import pinocchio as pin
+
+    return [float(v) for v in pin.Quaternion(np.ascontiguousarray(matrix[:3, :3])).coeffs()]
+
+
+def _drop(frame: Frame) -> np.ndarray:
+    """Transform of the unit line (0, 0, 0)-(0, 0, -1) to the CoM's vertical down to its projection."""
+    matrix = _translation(frame.com)
+    matrix[2, 2] = max(float(frame.com[2] - frame.com_projection[2]), 1e-6)
+    return matrix
+
+
+def _pruned(keys: list[float], values: list[list[float]]) -> tuple[list[float], list[list[float]]]:
+    """Keys and values without the keys whose value equals both neighbours' (linear
+    interpolation and slerp give the same motion without them)."""
+    kept = [n for n in range(len(keys))
+            if n in (0, len(keys) - 1) or values[n] != values[n - 1] or values[n] != values[n + 1]]
+    return [keys[n] for n in kept], [values[n] for n in kept]
+
+
+def _changes(keys: list[float], values: list[bool]) -> tuple[list[float], list[bool]]:
+    """Keys of a discrete track where its value changes (and the first and last)."""
+    kept = [n for n in range(len(keys)) if n in (0, len(keys) - 1) or values[n] != values[n - 1]]
+    return [keys[n] for n in kept], [values[n] for n in kept]
+
+
+class SceneDrawer:
+    """Draws scenes into a ``meshcat.Visualizer`` *vis* (live or recording)."""
+
+    def __init__(self, vis: Any, visuals: RobotVisuals):
+        import meshcat.geometry as mg
+
+        self.vis = vis
+        self.visuals = visuals
+        self.robot = visuals.robot
+        self._mg = mg
+        self._drawn_supports = 0
+        self.foot_nodes = tuple(f"{FEET_TARGETS}/{name.replace('/', '_')}"
+                                for name in self.robot.spec.foot_names)
+
+    # ----------------------------------------------------------------- static parts
+    def draw(self, scene: Scene, terrain_margin: float = 0.6) -> None:
+        """Everything: environment, terrain (*terrain_margin* [m] beyond the scene in x),
+        robot, markers, supports, CoM path, camera; the robot shown at the first frame."""
+        self.draw_environment()
+        self.draw_terrain(scene, terrain_margin)
+        self.visuals.load_into(self.vis)
+        self.draw_markers()
+        self.add_supports(scene.supports)
+        self.draw_com_path([f.com for f in scene.frames])
+        self.set_camera(scene)
+        if scene.frames:
+            self.show(scene.frames[0])
+
+    def draw_environment(self) -> None:
+        """A light background; meshcat's grid and axes give way to the terrain."""
+        self.vis["/Background"].set_property("top_color", [0.96, 0.96, 0.97])
+        self.vis["/Background"].set_property("bottom_color", [0.74, 0.77, 0.81])
+        self.vis["/Grid"].set_property("visible", False)
+        self.vis["/Axes"].set_property("visible", False)
+
+    def draw_terrain(self, scene: Scene, margin: float = 0.6) -> None:
+        """The ground and its steps, as boxes whose tops are the terrain's heights."""
+        mg = self._mg
+        lo, hi = scene.bounds()
+        x_lo, x_hi = float(lo[0]) - margin, float(hi[0]) + margin
+        y_lo, y_hi = min(float(lo[1]) - 0.4, -0.4), max(float(hi[1]) + 0.4, 0.4)
+        pieces = scene.terrain.pieces(x_lo, x_hi)
+        bottom = min(top for _, _, top in pieces) - 0.02
+        for j, (x0, x1, top) in enumerate(pieces):
+            name = f"{TERRAIN}/ground" if j == 0 else f"{TERRAIN}/step_{j - 1}"
+            size = [x1 - x0, y_hi - y_lo, top - bottom]
+            colour = GROUND_COLOUR if j == 0 else STEP_COLOUR
+            self.vis[name].set_object(mg.Box(size), mg.MeshLambertMaterial(color=colour))
+            self.vis[name].set_transform(_translation([0.5 * (x0 + x1), 0.5 * (y_lo + y_hi),
+                                                       0.5 * (top + bottom)]))
+
+    def draw_markers(self) -> None:
+        mg = self._mg
+        self.vis[COM].set_object(mg.Sphere(0.025), mg.MeshLambertMaterial(color=COM_COLOUR))
+        self.vis[COM_PROJECTION].set_object(mg.Sphere(0.016),
+                                            mg.MeshLambertMaterial(color=PROJECTION_COLOUR))
+        drop = np.array([[0.0, 0.0], [0.0, 0.0], [0.0, -1.0]], dtype=np.float32)  # scaled per frame
+        self.vis[COM_DROP].set_object(mg.Line(mg.PointsGeometry(drop),
+                                              mg.LineBasicMaterial(color=PROJECTION_COLOUR)))
+        for node in self.foot_nodes:  # a wire cage: the foot inside it stays visible
+            self.vis[node].set_object(mg.Sphere(0.03),
+                                      mg.MeshBasicMaterial(color=TARGET_COLOUR, wireframe=True))
+
+    def add_supports(self, supports: Sequence[SupportShape]) -> None:
+        """Draw the supports not drawn yet (their index is their place in *supports*)."""
+        mg = self._mg
+        for n in range(self._drawn_supports, len(supports)):
+            vertices, faces = supports[n].slab()
+            for state, colour in (("inside", INSIDE_COLOUR), ("outside", OUTSIDE_COLOUR)):
+                node = self.vis[f"{SUPPORT}/{n}/{state}"]
+                node.set_object(mg.TriangularMeshGeometry(vertices, faces),
+                                mg.MeshLambertMaterial(color=colour, opacity=0.85))
+                node.set_property("visible", False)
+        self._drawn_supports = max(self._drawn_supports, len(supports))
+
+    def draw_com_path(self, points: Iterable[np.ndarray]) -> None:
+        """A line through the CoM of every frame (nothing for fewer than two)."""
+        mg = self._mg
+        array = np.array(list(points), dtype=np.float32).reshape(-1, 3)
+        if len(array) < 2:
+            return
+        self.vis[COM_PATH].set_object(mg.Line(mg.PointsGeometry(array.T),
+                                              mg.LineBasicMaterial(color=PATH_COLOUR)))
+
+    def camera(self, scene: Scene) -> tuple[list[float], list[float]]:
+        """(target, position) of the camera in three.js coordinates: the scene's middle,
+        seen from the robot's right side (planar robots) or from the front right (3D)."""
+        lo, hi = scene.bounds()
+        centre = 0.5 * (lo + hi)
+        size = float(np.max(hi - lo))
+        direction = np.array([0.35, -1.0, 0.25] if self.robot.planar else [1.0, -1.1, 0.75])
+        distance = max(1.5 * size, 0.7)
+        position = centre + distance * direction / np.linalg.norm(direction)
+        return _three(centre), _three(position)
+
+    def set_camera(self, scene: Scene) -> None:
+        """Place meshcat's default camera (it looks at the origin of its frame; the HTML
+        export also moves its orbit target to the scene's middle)."""
+        _, position = self.camera(scene)
+        self.vis["/Cameras/default/rotated/<object>"].set_property("position", position)
+
+    # ------------------------------------------------------------------ one frame
+    def show(self, frame: Frame) -> None:
+        """Put everything at *frame*."""
+        for n, (name, placement) in enumerate(zip(self.visuals.names, frame.visuals, strict=True)):
+            self.vis[name].set_transform(self.visuals.scaled(n, placement))
+        self.vis[COM].set_transform(_translation(frame.com))
+        self.vis[COM_PROJECTION].set_transform(_translation(frame.com_projection))
+        self.vis[COM_DROP].set_transform(_drop(frame))
+        for node, pose in zip(self.foot_nodes, frame.feet_targets, strict=True):
+            self.vis[node].set_transform(pose)
+        for n in range(self._drawn_supports):
+            self.vis[f"{SUPPORT}/{n}/inside"].set_property("visible", n == frame.support and frame.inside)
+            self.vis[f"{SUPPORT}/{n}/outside"].set_property("visible",
+                                                            n == frame.support and not frame.inside)
+
+    # ----------------------------------------------------------------- animation
+    def animation(self, scene: Scene, rate: float) -> Any:
+        """A meshcat animation of the scene's frames at *rate* frames per second (frame
+        number = the frame's key: inner step or sample).
+
+        Keys that change nothing are left out (a position equal to both neighbours, a
+        visibility equal to the previous one): interpolation gives the same motion and
+        a long run stays a small file.
+        """
+        from meshcat.animation import Animation, AnimationClip, AnimationTrack
+
+        if not (math.isfinite(rate) and rate > 0):
+            raise ViewerError(f"rate = {rate!r}: must be a finite number of frames per second > 0")
+        keys = [frame.key for frame in scene.frames]
+        animation = Animation(default_framerate=rate)
+
+        def clip(node: str, tracks: list[Any]) -> None:
+            animation.clips[self.vis[node].path] = AnimationClip(
+                tracks={t.name: t for t in tracks}, fps=rate)
+
+        def moving(node: str, matrices: Sequence[np.ndarray]) -> None:
+            positions = [[float(v) for v in m[:3, 3]] for m in matrices]
+            quaternions = [_js_quaternion(m) for m in matrices]
+            clip(node, [AnimationTrack("position", "vector3", *_pruned(keys, positions)),
+                        AnimationTrack("quaternion", "quaternion", *_pruned(keys, quaternions))])
+
+        for n, name in enumerate(self.visuals.names):
+            moving(name, [frame.visuals[n] for frame in scene.frames])
+        moving(COM, [_translation(frame.com) for frame in scene.frames])
+        moving(COM_PROJECTION, [_translation(frame.com_projection) for frame in scene.frames])
+        drops = [_drop(frame) for frame in scene.frames]
+        drop_positions = [[float(v) for v in m[:3, 3]] for m in drops]
+        drop_scales = [[1.0, 1.0, float(m[2, 2])] for m in drops]
+        clip(COM_DROP, [AnimationTrack("position", "vector3", *_pruned(keys, drop_positions)),
+                        AnimationTrack("scale", "vector3", *_pruned(keys, drop_scales))])
+        for n, node in enumerate(self.foot_nodes):
+            moving(node, [frame.feet_targets[n] for frame in scene.frames])
+        for n in range(len(scene.supports)):
+            for state, wanted in (("inside", True), ("outside", False)):
+                shown = [frame.support == n and frame.inside == wanted for frame in scene.frames]
+                clip(f"{SUPPORT}/{n}/{state}",
+                     [AnimationTrack("visible", "boolean", *_changes(keys, shown))])
+        return animation
+
+    def play(self, scene: Scene, rate: float) -> None:
+        """Send the scene's animation (when it has more than one frame), playing once."""
+        if len(scene.frames) > 1:
+            self.vis.set_animation(self.animation(scene, rate), play=True, repetitions=1)
