@@ -163,7 +163,22 @@ def build_parser() -> argparse.ArgumentParser:
     from .viewer.command import add_view_command
 
     add_view_command(commands)
+
+    bench = commands.add_parser(
+        "bench", help="time one on-line step against the floor and Pink, side by side",
+        description="Time redundo's on-line step against the floor (Pinocchio passes and a "
+                    "replay of ProxSuite's QPs) and Pink's closest configuration, in one run.")
+    from .bench import add_arguments
+
+    add_arguments(bench)
+    bench.set_defaults(handler=_bench)
     return parser
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from .bench import command
+
+    return command(args)
 
 
 def check_output(path: Path | None, what: str, suffixes: tuple[str, ...] | None = None) -> None:

@@ -122,16 +122,12 @@ def leg_incidence(state: KinematicState, robot: Robot) -> tuple[np.ndarray, np.n
     phi = atan2(z_hip - z_foot, x_foot - x_hip): pi/2 for a vertical leg, less when the
     foot is ahead of the hip.
     """
-    n = len(robot.legs)
-    phi = np.empty(n)
-    jac = np.empty((n, robot.nv))
-    for k, leg in enumerate(robot.legs):
-        d = state.feet_position[leg.foot] - state.hips_position[k]
-        dd = state.feet_jacobian[leg.foot, :3] - state.hips_jacobian[k]
-        u, v = d[0], -d[2]
-        du, dv = dd[0], -dd[2]
-        phi[k] = np.arctan2(v, u)
-        jac[k] = (u * dv - v * du) / (u * u + v * v)
+    feet = robot.leg_feet
+    d = state.feet_position[feet] - state.hips_position
+    dd = state.feet_jacobian[feet, :3] - state.hips_jacobian
+    u, v = d[:, 0], -d[:, 2]
+    phi = np.arctan2(v, u)
+    jac = (u[:, None] * -dd[:, 2] - v[:, None] * dd[:, 0]) / (u * u + v * v)[:, None]
     return phi, jac
 
 

@@ -37,7 +37,9 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from proxsuite import proxqp
@@ -98,6 +100,10 @@ class LawParameters:
     the URDF's velocity limit of joint j times dt (the joints' velocity bounds)."""
     eps_abs: float = 1e-10
     """ProxSuite absolute tolerance (its default, 1e-3, is far too lax here)."""
+    qp_shortcut: bool = True
+    """QP only: solve the bound-free problem first (its KKT system, or the damped normal
+    equations); when that minimiser is strictly inside the hard bounds it is the QP's
+    solution and ProxSuite is not called. False: ProxSuite solves every step."""
 
     def __post_init__(self) -> None:
         def positive(name: str, value: float) -> None:
@@ -168,19 +174,17 @@ class Analysis:
     """J_W+ e (or its damped version)."""
     null_direction: np.ndarray
     """-P g: the null-space descent direction (dq = task_step + zeta * null_direction)."""
+    range_map: np.ndarray
+    """J_W+ J = W^-1 J^T M^-1 J with M = J W^-1 J^T (+ mu^2 I), (nv, nv)."""
 
     def projector(self) -> np.ndarray:
         """P = N N_W+ W^-1 = W^-1 - J_W+ J W^-1 (damped like the task step), (nv, nv)."""
-        J, winv = self.jacobian, 1.0 / self.weights
-        M = (J * winv) @ J.T + self.damping * np.eye(J.shape[0])
-        JWinv = J * winv
-        return np.diag(winv) - JWinv.T @ np.linalg.solve(M, JWinv)
+        winv = 1.0 / self.weights
+        return np.diag(winv) - self.range_map * winv
 
     def range_part(self, dq: np.ndarray) -> np.ndarray:
         """J_W+ J dq: the part of *dq* that moves the task (damped like the task step)."""
-        J, winv = self.jacobian, 1.0 / self.weights
-        M = (J * winv) @ J.T + self.damping * np.eye(J.shape[0])
-        return winv * (J.T @ np.linalg.solve(M, J @ dq))
+        return np.asarray(self.range_map @ dq)
 
     @property
     def null_gradient(self) -> float:
@@ -224,6 +228,20 @@ class _Trial:
     penalty: PenaltyValue
 
 
+def configure_proxqp(s: Any, eps_abs: float) -> None:
+    """redundo's ProxSuite settings (also used by the benchmark's floor)."""
+    s.eps_abs = eps_abs
+    # Relative to the data's norms, for steps where |zeta g| is large: eps_abs alone is out
+    # of double precision's reach there and the solver would stop at max_iter.
+    s.eps_rel = 1e-13
+    # Its default 1e-4 has reported feasible problems with a large linear term as infeasible.
+    s.eps_primal_inf = 1e-8
+    s.eps_dual_inf = 1e-8
+    s.max_iter = 1000
+    s.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
+    s.verbose = False
+
+
 def _kkt(H: np.ndarray, g: np.ndarray, A: np.ndarray | None, b: np.ndarray | None) -> np.ndarray | None:
     """argmin 1/2 x^T H x + g^T x s.t. A x = b, without bounds (None if singular)."""
     n = len(g)
@@ -244,18 +262,9 @@ class _ProxQP:
     def __init__(self, n: int, n_eq: int, eps_abs: float):
         self.n, self.n_eq = n, n_eq
         self.qp = proxqp.dense.QP(n, n_eq, 0, True)
-        s = self.qp.settings
-        s.eps_abs = eps_abs
-        # Relative to the data's norms, for steps where |zeta g| is large: eps_abs alone is out
-        # of double precision's reach there and the solver would stop at max_iter.
-        s.eps_rel = 1e-13
-        # Its default 1e-4 has reported feasible problems with a large linear term as infeasible.
-        s.eps_primal_inf = 1e-8
-        s.eps_dual_inf = 1e-8
-        s.max_iter = 1000
-        s.initial_guess = proxqp.InitialGuess.WARM_START_WITH_PREVIOUS_RESULT
-        s.verbose = False
+        configure_proxqp(self.qp.settings, eps_abs)
         self.initialised = False
+        self.calls = 0
 
     def solve(self, H: np.ndarray, g: np.ndarray, A: np.ndarray | None, b: np.ndarray | None,
               lb: np.ndarray, ub: np.ndarray) -> tuple[np.ndarray | None, str]:
@@ -302,6 +311,8 @@ class RedundancyLaw:
         m, n = robot.task_size, robot.nv
         if m > n:
             raise InputError(f"the feet task has {m} rows for nv = {n}: no redundancy left")
+        self.qp_recorder: Callable[[dict[str, Any]], None] | None = None
+        """If set, called with every QP handed to ProxSuite (the benchmark's replay)."""
         self._qp_eq = _ProxQP(n, m, self.parameters.eps_abs)
         self._qp_damped = _ProxQP(n, 0, self.parameters.eps_abs)
 
@@ -322,11 +333,16 @@ class RedundancyLaw:
         if sigma_min < p.sigma_min:
             damping = p.damping ** 2 * (1.0 - (sigma_min / p.sigma_min) ** 2)
         JWinv = J * winv  # J W^-1
-        M = JWinv @ J.T + damping * np.eye(J.shape[0])
-        task_step = winv * (J.T @ np.linalg.solve(M, e))
+        M = JWinv @ J.T
+        if damping:
+            M[np.diag_indices_from(M)] += damping
+        # One solve for the task, the gradient's range part and the range map J_W+ J.
         wg = winv * g
-        null_direction = -(wg - winv * (J.T @ np.linalg.solve(M, J @ wg)))
-        return Analysis(e, J, g, self.weights, sigma_min, damping, task_step, null_direction)
+        solved = np.linalg.solve(M, np.column_stack([e, J @ wg, J]))
+        task_step = JWinv.T @ solved[:, 0]
+        null_direction = JWinv.T @ solved[:, 1] - wg
+        range_map = JWinv.T @ solved[:, 2:]
+        return Analysis(e, J, g, self.weights, sigma_min, damping, task_step, null_direction, range_map)
 
     def gain(self, analysis: Analysis, penalty: PenaltyValue) -> float:
         """The step control's gain at this configuration (before any backtracking)."""
@@ -387,22 +403,41 @@ class RedundancyLaw:
         lb, ub = self._bounds(q)
         status = StepStatus.OK
         x: np.ndarray | None = None
+        shortcut = self.parameters.qp_shortcut
+        # The bound-free minimiser of either problem is the analysis' task step plus zeta
+        # times its null direction (the KKT solution, by the Schur complement on M).
+        free = analysis.task_step + zeta * analysis.null_direction
         if analysis.damping == 0:
+            if shortcut and np.all(free > lb) and np.all(free < ub):
+                return free, StepStatus.OK
+            self._record(q, self._W, zeta * g, J, e, lb, ub)
             x, _ = self._qp_eq.solve(self._W, zeta * g, J, e, lb, ub)
         if x is None:
             mu2 = analysis.damping if analysis.damping > 0 else self.parameters.damping ** 2
             H = self._W + J.T @ J / mu2
-            x, _ = self._qp_damped.solve(H, zeta * g - J.T @ e / mu2, None, None, lb, ub)
+            linear = zeta * g - J.T @ e / mu2
             status = StepStatus.DAMPED
+            if shortcut and analysis.damping > 0 and np.all(free > lb) and np.all(free < ub):
+                return free, status
+            self._record(q, H, linear, None, None, lb, ub)
+            x, _ = self._qp_damped.solve(H, linear, None, None, lb, ub)
             if x is None:
                 return None, StepStatus.SOLVER_FAILED
         # ProxSuite meets the box to its tolerance; a hard bound is a promise: project onto it.
         x = np.clip(x, lb, ub)
-        tol = 1e-9 * max(1.0, float(np.max(np.abs(x))))
+        # Active: within the solver's reach of a bound (ProxSuite stops within its tolerance).
+        tol = 1e-7 * max(1.0, float(np.max(np.abs(x))))
         active = np.any(np.isfinite(lb) & (x - lb <= tol)) or np.any(np.isfinite(ub) & (ub - x <= tol))
         if active and status is StepStatus.OK:
             status = StepStatus.BOUND_ACTIVE
         return x, status
+
+    def _record(self, q: np.ndarray, H: np.ndarray, g: np.ndarray, A: np.ndarray | None,
+                b: np.ndarray | None, lb: np.ndarray, ub: np.ndarray) -> None:
+        if self.qp_recorder is not None:
+            self.qp_recorder({"q": q.copy(), "H": H.copy(), "g": g.copy(),
+                              "A": None if A is None else A.copy(), "b": None if b is None else b.copy(),
+                              "lb": lb.copy(), "ub": ub.copy(), "eps_abs": self.parameters.eps_abs})
 
     def solve(self, analysis: Analysis, zeta: float,
               q: np.ndarray) -> tuple[np.ndarray | None, StepStatus]:

@@ -65,30 +65,33 @@ class Objective:
             if not np.isfinite(w) or w < 0:
                 raise InputError(f"penalty weight {term} = {w!r}: must be finite and >= 0")
         self.terms = tuple(dict.fromkeys(c.term for c in self.constraints))
+        self._sizes: tuple[int, ...] = ()
+        self._row_weights = np.empty(0)
+        self._row_terms = np.empty(0, dtype=int)
 
     def evaluate(self, state: KinematicState, support: SupportRegion) -> PenaltyValue:
-        values = []
-        jacobians = []
-        weights = []
-        term_of = []
-        for c in self.constraints:
-            s, ds = c.evaluate(state, support)
-            values.append(s)
-            jacobians.append(ds)
-            weights.append(np.full(len(s), self.weights.get(c.term, 1.0)))
-            term_of.append((c.term, len(s)))
-        s = np.concatenate(values)
-        ds = np.vstack(jacobians)
-        w = np.concatenate(weights)
+        parts = [c.evaluate(state, support) for c in self.constraints]
+        sizes = tuple(len(part[0]) for part in parts)
+        if sizes != self._sizes:
+            self._layout(sizes)
+        s = np.concatenate([part[0] for part in parts])
+        ds = np.concatenate([part[1] for part in parts])
         v, dv, d2v = self.penalty(s)
+        w = self._row_weights
         v = w * v
         gradient = ds.T @ (w * dv)
-        terms = dict.fromkeys(self.terms, 0.0)
-        start = 0
-        for term, n in term_of:
-            terms[term] += float(v[start:start + n].sum())
-            start += n
-        return PenaltyValue(float(v.sum()), terms, gradient, s, ds, w * d2v)
+        sums = np.bincount(self._row_terms, weights=v, minlength=len(self.terms))
+        terms = dict(zip(self.terms, sums.tolist(), strict=True))
+        return PenaltyValue(float(sums.sum()), terms, gradient, s, ds, w * d2v)
+
+    def _layout(self, sizes: tuple[int, ...]) -> None:
+        """Row weights and row-to-term indices for these constraint sizes (computed once)."""
+        term_id = {t: k for k, t in enumerate(self.terms)}
+        self._row_weights = np.concatenate(
+            [np.full(n, self.weights.get(c.term, 1.0)) for c, n in zip(self.constraints, sizes, strict=True)])
+        self._row_terms = np.concatenate(
+            [np.full(n, term_id[c.term], dtype=int) for c, n in zip(self.constraints, sizes, strict=True)])
+        self._sizes = sizes
 
 
 def default_objective(robot: Robot) -> Objective:

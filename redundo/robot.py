@@ -112,6 +112,14 @@ class Robot:
                 q_indices=tuple(int(model.joints[j].idx_q) for j in ids),
                 hip_frame=int(hip_frame)))
         self.legs = tuple(legs)
+        self.leg_feet = np.array([leg.foot for leg in self.legs], dtype=int)
+        """index of each leg's foot, leg by leg."""
+        if spec.base == "planar":
+            per_foot = [0, 2] + ([4] if spec.foot_pitch else [])
+        else:
+            per_foot = [0, 1, 2]
+        self.task_rows = np.array([(k, r) for k in range(len(spec.feet)) for r in per_foot], dtype=int)
+        """(foot, row of its frame Jacobian) of each feet-task row."""
 
         # The base is joint 1; everything after it is actuated.
         self.base_nq = model.joints[1].nq

@@ -12,6 +12,7 @@ check steps with ``pin.integrate``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,14 +20,14 @@ import pinocchio as pin
 
 from .robot import Robot
 
-__all__ = ["KinematicState", "compute_state", "tilt_angles"]
+__all__ = ["KinematicState", "compute_state", "pinocchio_passes", "tilt_angles"]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
 @dataclass(frozen=True, eq=False)
 class KinematicState:
-    """Everything one configuration gives. Arrays are read-only."""
+    """Everything one configuration gives. Treat it as read-only (``q`` is)."""
 
     q: np.ndarray
     """configuration (nq)."""
@@ -88,7 +89,7 @@ def position_rows_per_foot(robot: Robot) -> int:
 def tilt_angles(rotation: np.ndarray, planar: bool) -> np.ndarray:
     """Tilt of a rotation: (pitch,) planar, (roll, pitch) of the ZYX Euler angles in 3D."""
     if planar:
-        return np.array([np.arctan2(rotation[0, 2], rotation[2, 2])])
+        return np.array([math.atan2(rotation[0, 2], rotation[2, 2])])
     pitch = np.arcsin(np.clip(-rotation[2, 0], -1.0, 1.0))
     roll = np.arctan2(rotation[2, 1], rotation[2, 2])
     return np.array([roll, pitch])
@@ -109,77 +110,76 @@ def _tilt_jacobian(rotation: np.ndarray, angular_jacobian: np.ndarray, planar: b
     return np.vstack([rates[2], rates[1]])
 
 
+def pinocchio_passes(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """The Pinocchio passes of one step, into ``robot.data``: joint Jacobians with forward
+    kinematics, frame placements, and the CoM of all links with its Jacobian (returned)."""
+    model, data = robot.model, robot.data
+    pin.computeJointJacobians(model, data, q)  # includes forward kinematics
+    pin.updateFramePlacements(model, data)
+    return np.asarray(pin.jacobianCenterOfMass(model, data, False))
+
+
 def compute_state(robot: Robot, q: np.ndarray) -> KinematicState:
     """Run the Pinocchio passes once at *q* and collect the state."""
     model, data = robot.model, robot.data
     q = np.array(q, dtype=float)
-    pin.computeJointJacobians(model, data, q)  # includes forward kinematics
-    pin.updateFramePlacements(model, data)
-    com_jacobian = np.array(pin.jacobianCenterOfMass(model, data, False))
+    com_jacobian = np.array(pinocchio_passes(robot, q))
     com = np.array(data.com[0])
+    oMf, oMi = data.oMf, data.oMi
+    frame_jacobian, joint_jacobian = pin.getFrameJacobian, pin.getJointJacobian
 
-    nfeet = len(robot.feet_frames)
-    feet_position = np.empty((nfeet, 3))
-    feet_rotation = np.empty((nfeet, 3, 3))
-    feet_jacobian = np.empty((nfeet, 6, robot.nv))
-    for k, fid in enumerate(robot.feet_frames):
-        placement = data.oMf[fid]
-        feet_position[k] = placement.translation
-        feet_rotation[k] = placement.rotation
-        feet_jacobian[k] = pin.getFrameJacobian(model, data, fid, _LWA)
+    feet = robot.feet_frames
+    feet_position = np.array([oMf[f].translation for f in feet])
+    feet_rotation = np.array([oMf[f].rotation for f in feet])
+    feet_jacobian = np.array([frame_jacobian(model, data, f, _LWA) for f in feet])
 
-    chassis = data.oMf[robot.chassis_frame]
-    chassis_jacobian = pin.getFrameJacobian(model, data, robot.chassis_frame, _LWA)
-    tilt = tilt_angles(chassis.rotation, robot.planar)
-    tilt_jacobian = _tilt_jacobian(chassis.rotation, chassis_jacobian[3:], robot.planar)
-    height = float(chassis.translation[2] - feet_position[:, 2].mean())
-    height_jacobian = chassis_jacobian[2] - feet_jacobian[:, 2, :].mean(axis=0)
+    chassis = oMf[robot.chassis_frame]
+    chassis_rotation = np.array(chassis.rotation)
+    chassis_position = np.array(chassis.translation)
+    chassis_jacobian = frame_jacobian(model, data, robot.chassis_frame, _LWA)
+    tilt = tilt_angles(chassis_rotation, robot.planar)
+    tilt_jacobian = _tilt_jacobian(chassis_rotation, chassis_jacobian[3:], robot.planar)
+    nfeet = len(feet)
+    height = float(chassis_position[2] - feet_position[:, 2].sum() / nfeet)
+    height_jacobian = chassis_jacobian[2] - feet_jacobian[:, 2, :].sum(axis=0) / nfeet
 
-    nlegs = len(robot.legs)
-    hips_position = np.empty((nlegs, 3))
-    hips_jacobian = np.empty((nlegs, 3, robot.nv))
-    for k, leg in enumerate(robot.legs):
-        hips_position[k] = data.oMf[leg.hip_frame].translation
-        hips_jacobian[k] = pin.getFrameJacobian(model, data, leg.hip_frame, _LWA)[:3]
+    hips = [leg.hip_frame for leg in robot.legs]
+    hips_position = np.array([oMf[h].translation for h in hips])
+    hips_jacobian = np.array([frame_jacobian(model, data, h, _LWA)[:3] for h in hips])
 
-    njoints = model.njoints - 2
-    joints_position = np.empty((njoints, 3))
-    joints_jacobian = np.empty((njoints, 3, robot.nv))
-    for k in range(njoints):
-        joints_position[k] = data.oMi[k + 2].translation
-        joints_jacobian[k] = pin.getJointJacobian(model, data, k + 2, _LWA)[:3]
+    joints = range(2, model.njoints)
+    joints_position = np.array([oMi[j].translation for j in joints])
+    joints_jacobian = np.array([joint_jacobian(model, data, j, _LWA)[:3] for j in joints])
 
     # The chassis body's own centre of mass: the base joint's body (joint 1).
-    base_placement = data.oMi[1]
+    base_placement = oMi[1]
+    # (read from the model each time: a payload changes the chassis inertia during a run)
     lever = base_placement.rotation @ model.inertias[1].lever
     chassis_com = base_placement.translation + lever
-    base_jacobian = pin.getJointJacobian(model, data, 1, _LWA)
-    chassis_com_jacobian = base_jacobian[:3] - pin.skew(lever) @ base_jacobian[3:]
+    base_jacobian = joint_jacobian(model, data, 1, _LWA)
+    w = base_jacobian[3:]
+    chassis_com_jacobian = base_jacobian[:3] + np.array([  # + omega x lever, column by column
+        w[1] * lever[2] - w[2] * lever[1],
+        w[2] * lever[0] - w[0] * lever[2],
+        w[0] * lever[1] - w[1] * lever[0]])
 
+    rows = robot.task_rows  # (foot, row of the foot's 6-row Jacobian) per task row
+    task_jacobian = feet_jacobian[rows[:, 0], rows[:, 1]]
     if robot.planar:
-        rows = []
-        jac_rows = []
-        for k in range(nfeet):
-            rows += [feet_position[k, 0], feet_position[k, 2]]
-            jac_rows += [feet_jacobian[k, 0], feet_jacobian[k, 2]]
-            if robot.spec.foot_pitch:
-                rows.append(float(tilt_angles(feet_rotation[k], True)[0]))
-                jac_rows.append(feet_jacobian[k, 4])
-        task = np.array(rows)
-        task_jacobian = np.array(jac_rows)
+        task = feet_position[rows[:, 0], np.minimum(rows[:, 1], 2)]
+        if robot.spec.foot_pitch:
+            pitch_rows = rows[:, 1] == 4
+            task[pitch_rows] = [np.arctan2(R[0, 2], R[2, 2]) for R in feet_rotation]
     else:
         task = feet_position.reshape(-1).copy()
-        task_jacobian = feet_jacobian[:, :3, :].reshape(3 * nfeet, robot.nv).copy()
 
     state = KinematicState(
         q=q, feet_position=feet_position, feet_rotation=feet_rotation, feet_jacobian=feet_jacobian,
-        com=com, com_jacobian=com_jacobian, chassis_position=np.array(chassis.translation),
-        chassis_rotation=np.array(chassis.rotation), tilt=tilt, tilt_jacobian=tilt_jacobian,
+        com=com, com_jacobian=com_jacobian, chassis_position=chassis_position,
+        chassis_rotation=chassis_rotation, tilt=tilt, tilt_jacobian=tilt_jacobian,
         height=height, height_jacobian=height_jacobian, hips_position=hips_position,
         hips_jacobian=hips_jacobian, joints_position=joints_position,
         joints_jacobian=joints_jacobian, chassis_com=chassis_com,
         chassis_com_jacobian=chassis_com_jacobian, task=task, task_jacobian=task_jacobian)
-    for value in vars(state).values():
-        if isinstance(value, np.ndarray):
-            value.flags.writeable = False
+    q.flags.writeable = False  # the configuration a state describes is not to be moved
     return state

@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 python3 -m venv .venv
 .venv/bin/python -m pip install --quiet --upgrade pip
-.venv/bin/python -m pip install --quiet -e ".[test]"
+.venv/bin/python -m pip install --quiet -e ".[test,bench]"
 # The viewer's browser test drives Debian's chromium through playwright (which downloads
 # no browser): install it with apt when it is missing (as root, e.g. on CI).
 if [ ! -x /usr/bin/chromium ]; then

@@ -1,0 +1,266 @@
+"""Time of one on-line step: redundo against the floor and against Pink, side by side.
+
+Everything is measured in one process and one run, on the same robot and the same
+task (a real step-prep run), so that the ratios are meaningful on a shared, noisy
+machine; absolute figures are for this machine only.
+
+- floor: the Pinocchio passes of each step of a recorded step-prep run
+  (``redundo.state.pinocchio_passes``) and a replay of that run's QPs through a
+  reused, warm-started dense ProxSuite problem with the same settings (eps_abs, box
+  bounds), back to back with no other work;
+- redundo: the full on-line step (``RedundancyLaw.step``: kinematics, every penalty
+  term of the paper, step control, QP with hard bounds at eps_abs = 1e-10) with each
+  solver, ``qp`` and ``law`` (closed form);
+- pink: Pink's closest configuration (``solve_ik`` + ``integrate``: the feet as hard
+  equality rows, a CoM task, a posture task, configuration limits) with daqp and
+  proxqp, if ``pin-pink`` is installed (``pip install -e .[bench]``);
+- variants: redundo's step on bipeds with 3 to 8 links per leg.
+
+    redundo bench [--quick] [--json bench.json]
+    python tools/bench.py [--quick] [--json bench.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .biped import BipedParameters, write_biped
+from .errors import InputError
+from .law import LawParameters, RedundancyLaw, Target
+from .objective import default_objective
+from .robot import Robot, load_robot
+from .runlog import write_json_atomic
+from .stance import stance
+from .state import compute_state, pinocchio_passes
+from .support import support_from_feet
+
+
+def _stats(samples_ns: list[int]) -> dict[str, float]:
+    us = sorted(s / 1000.0 for s in samples_ns)
+    q = statistics.quantiles(us, n=4) if len(us) > 1 else [us[0]] * 3
+    return {"median_us": statistics.median(us), "p25_us": q[0], "p75_us": q[2], "n": len(us)}
+
+
+def _problem(robot: Robot) -> tuple[np.ndarray, Target]:
+    q0 = stance(robot)
+    state = compute_state(robot, q0)
+    support = support_from_feet(robot.spec, state.feet_position, [robot.spec.foot_names[0]])
+    return q0, Target(state.task.copy(), support)
+
+
+def record(robot: Robot, steps: int) -> list[dict[str, Any]]:
+    """The QPs ProxSuite solves along a step-prep run (shortcut off), with each q."""
+    q0, target = _problem(robot)
+    law = RedundancyLaw(robot, default_objective(robot), LawParameters(qp_shortcut=False), "qp")
+    recorded: list[dict[str, Any]] = []
+    law.qp_recorder = recorded.append
+    state = compute_state(robot, q0)
+    penalty = None
+    for _ in range(steps):
+        result = law.step(state, target, penalty)
+        state, penalty = result.next_state, result.next_penalty
+    law.qp_recorder = None
+    return recorded
+
+
+def bench_floor(robot: Robot, recorded: list[dict[str, Any]], repeats: int) -> dict[str, Any]:
+    from proxsuite import proxqp
+
+    from redundo.law import configure_proxqp
+
+    kin, qp_times, total = [], [], []
+    for _ in range(repeats):
+        problems: dict[int, Any] = {}
+        for rec in recorded:
+            A = rec["A"]
+            key = 0 if A is None else A.shape[0]
+            t0 = time.perf_counter_ns()
+            pinocchio_passes(robot, rec["q"])
+            t1 = time.perf_counter_ns()
+            qp = problems.get(key)
+            if qp is None:
+                qp = proxqp.dense.QP(robot.nv, key, 0, True)
+                configure_proxqp(qp.settings, rec["eps_abs"])
+                qp.init(rec["H"], rec["g"], A, rec["b"], None, None, None, rec["lb"], rec["ub"])
+                problems[key] = qp
+            else:
+                qp.update(H=rec["H"], g=rec["g"], A=A, b=rec["b"], l_box=rec["lb"], u_box=rec["ub"],
+                          update_preconditioner=True)
+            qp.solve()
+            t2 = time.perf_counter_ns()
+            kin.append(t1 - t0)
+            qp_times.append(t2 - t1)
+            total.append(t2 - t0)
+    return {"pinocchio_passes": _stats(kin), "proxsuite_solve": _stats(qp_times), "floor": _stats(total)}
+
+
+def bench_redundo(robot: Robot, solver: str, steps: int, repeats: int,
+                  parameters: LawParameters | None = None) -> dict[str, Any]:
+    q0, target = _problem(robot)
+    times = []
+    for _ in range(repeats):
+        law = RedundancyLaw(robot, default_objective(robot), parameters or LawParameters(), solver)
+        state = compute_state(robot, q0)
+        penalty = law.objective.evaluate(state, target.support)
+        for _ in range(steps):
+            t0 = time.perf_counter_ns()
+            result = law.step(state, target, penalty)
+            times.append(time.perf_counter_ns() - t0)
+            state, penalty = result.next_state, result.next_penalty
+    return _stats(times)
+
+
+def bench_pink(robot: Robot, steps: int, repeats: int, solver: str) -> dict[str, Any] | None:
+    try:
+        import pink
+        from pink.limits import ConfigurationLimit
+        from pink.tasks import ComTask, FrameTask, PostureTask
+    except ImportError:
+        return None
+    q0, target = _problem(robot)
+    feet = [robot.model.frames[f].name for f in robot.feet_frames]
+    times = []
+    for _ in range(repeats):
+        configuration = pink.Configuration(robot.model, robot.model.createData(), q0.copy())
+        feet_tasks = [FrameTask(name, position_cost=1.0, orientation_cost=0.0) for name in feet]
+        for task in feet_tasks:
+            task.set_target_from_configuration(configuration)
+        com = ComTask(cost=1.0)
+        com_target = compute_state(robot, q0).com.copy()
+        com_target[0] = 0.5 * (target.support.to_dict()["lo"] + target.support.to_dict()["hi"])  # type: ignore[operator]
+        com.set_target(com_target)
+        posture = PostureTask(cost=1e-3)
+        posture.set_target(q0)
+        limits = [ConfigurationLimit(robot.model)]
+        for _ in range(steps):
+            t0 = time.perf_counter_ns()
+            velocity = pink.solve_ik(configuration, [com, posture], 1.0, solver=solver, limits=limits,
+                                     constraints=feet_tasks)
+            configuration.integrate_inplace(velocity, 1.0)
+            times.append(time.perf_counter_ns() - t0)
+    return {**_stats(times), "version": getattr(pink, "__version__", "?")}
+
+
+def _machine() -> dict[str, Any]:
+    cpu = platform.processor()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu, "cores": os.cpu_count(), "python": platform.python_version(),
+            "platform": platform.platform()}
+
+
+def _versions() -> dict[str, str]:
+    from importlib.metadata import PackageNotFoundError, version
+
+    out = {"redundo": __version__}
+    for name in ("pin", "proxsuite", "numpy", "pin-pink", "daqp", "qpsolvers"):
+        try:
+            out[name] = version(name)
+        except PackageNotFoundError:
+            pass
+    return out
+
+
+def run(quick: bool = False, steps: int | None = None, repeats: int | None = None,
+        links: tuple[int, ...] = (3, 4, 5, 6, 7, 8)) -> dict[str, Any]:
+    """Every figure of the benchmark, measured in this process, and their ratios."""
+    steps = steps or (60 if quick else 200)
+    repeats = repeats or (3 if quick else 10)
+    robot = load_robot()
+    recorded = record(robot, steps)
+    result: dict[str, Any] = {"steps": steps, "repeats": repeats, "machine": _machine(),
+                              "versions": _versions()}
+    result["floor"] = bench_floor(robot, recorded, repeats)
+    result["redundo_qp"] = bench_redundo(robot, "qp", steps, repeats)
+    result["redundo_qp_proxsuite"] = bench_redundo(robot, "qp", steps, repeats,
+                                                   LawParameters(qp_shortcut=False))
+    result["redundo_law"] = bench_redundo(robot, "law", steps, repeats)
+    result["pink"] = {s: bench_pink(robot, steps, repeats, s) for s in ("daqp", "proxqp")}
+    variants = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in links:
+            r = robot if n == 3 else load_robot(
+                write_biped(BipedParameters(links_per_leg=n), tmp, f"l{n}")[0])
+            variants[str(n)] = {"nv": r.nv, **bench_redundo(r, "qp", steps, max(1, repeats // 2))}
+    result["variants"] = variants
+    floor = result["floor"]["floor"]["median_us"]
+    ours = result["redundo_qp"]["median_us"]
+    ratios = {"redundo_qp_over_floor": ours / floor,
+              "redundo_qp_proxsuite_over_floor": result["redundo_qp_proxsuite"]["median_us"] / floor,
+              "redundo_law_over_floor": result["redundo_law"]["median_us"] / floor}
+    pinks = [v["median_us"] for v in result["pink"].values() if v]
+    if pinks:
+        ratios["pink_over_redundo_qp"] = min(pinks) / ours
+        for name, v in result["pink"].items():
+            if v:
+                ratios[f"pink_{name}_over_redundo_qp"] = v["median_us"] / ours
+    result["ratios"] = ratios
+    return result
+
+
+def table(result: dict[str, Any]) -> str:
+    def row(name: str, s: dict[str, float] | None) -> str:
+        if not s:
+            return f"{name:44} {'not installed':>12}"
+        return f"{name:44} {s['median_us']:10.1f} µs  [{s['p25_us']:.1f}, {s['p75_us']:.1f}]"
+
+    f = result["floor"]
+    lines = [f"one on-line step, {result['steps']} steps x {result['repeats']} runs, median [p25, p75]",
+             row("floor: Pinocchio passes", f["pinocchio_passes"]),
+             row("floor: ProxSuite replay of the run's QPs", f["proxsuite_solve"]),
+             row("floor: both", f["floor"]),
+             row("redundo, qp (KKT when no bound is active)", result["redundo_qp"]),
+             row("redundo, qp (ProxSuite every step)", result["redundo_qp_proxsuite"]),
+             row("redundo, law (closed form)", result["redundo_law"]),
+             row("Pink solve_ik + integrate, daqp", result["pink"]["daqp"]),
+             row("Pink solve_ik + integrate, proxqp", result["pink"]["proxqp"]),
+             "links per leg (nv): " + ", ".join(f"{n} ({v['nv']}): {v['median_us']:.1f} µs"
+                                                 for n, v in result["variants"].items()),
+             "ratios: " + ", ".join(f"{k} = {v:.2f}" for k, v in result["ratios"].items())]
+    return "\n".join(lines)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quick", action="store_true", help="fewer steps and runs (under a minute)")
+    parser.add_argument("--steps", type=int, default=None, help="steps per run (default 200, quick 60)")
+    parser.add_argument("--repeats", type=int, default=None, help="runs (default 10, quick 3)")
+    parser.add_argument("--json", type=Path, default=None, help="write every figure here")
+
+
+def command(args: argparse.Namespace) -> int:
+    for name in ("steps", "repeats"):
+        value = getattr(args, name)
+        if value is not None and value < 1:
+            raise InputError(f"--{name} {value}: must be >= 1")
+    result = run(args.quick, args.steps, args.repeats)
+    print(table(result))
+    if args.json:
+        write_json_atomic(args.json, result)
+        print(f"wrote {args.json}")
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    add_arguments(parser)
+    return command(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

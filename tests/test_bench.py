@@ -1,0 +1,37 @@
+"""The benchmark runs at a tiny size so that it cannot rot (no timing is asserted)."""
+
+from __future__ import annotations
+
+import json
+
+from redundo.bench import run, table
+from redundo.cli import main
+
+
+def test_benchmark_runs_and_reports_every_figure():
+    result = run(steps=3, repeats=1, links=(3, 4))
+    for key in ("floor", "redundo_qp", "redundo_qp_proxsuite", "redundo_law", "pink", "variants", "ratios",
+                "machine", "versions"):
+        assert key in result, key
+    assert result["floor"]["floor"]["n"] == 3 * 1
+    assert result["redundo_qp"]["n"] == 3
+    assert set(result["variants"]) == {"3", "4"} and result["variants"]["4"]["nv"] == 11
+    ratios = result["ratios"]
+    assert ratios["redundo_qp_over_floor"] == result["redundo_qp"]["median_us"] / result["floor"]["floor"][
+        "median_us"]
+    if any(result["pink"].values()):
+        assert "pink_over_redundo_qp" in ratios
+    assert "floor: both" in table(result)
+
+
+def test_bench_command_writes_json(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    assert main(["bench", "--steps", "2", "--repeats", "1", "--json", str(out)]) == 0
+    document = json.loads(out.read_text())
+    assert document["steps"] == 2 and "ratios" in document
+    assert "redundo, qp" in capsys.readouterr().out
+
+
+def test_bench_refuses_zero_steps(capsys):
+    assert main(["bench", "--steps", "0"]) == 1
+    assert "--steps 0" in capsys.readouterr().err
