@@ -18,13 +18,12 @@ from __future__ import annotations
 import base64
 import html
 import json
-import os
-import tempfile
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .. import runlog
 from ..robot import Robot
 from ..runlog import RunLog
 from .errors import ViewerError
@@ -146,7 +145,7 @@ def scene_html(scene: Scene, visuals: RobotVisuals, rate: float = 30.0, time: st
 
 
 def write_text_atomic(path: str | Path, text: str) -> Path:
-    """Write *text* to *path* whole or not at all (temporary file, then a rename)."""
+    """Write the HTML *text* to *path* whole or not at all (the run log's atomic write)."""
     path = Path(path)
     if path.suffix.lower().lstrip(".") not in HTML_SUFFIXES:
         raise ViewerError(f"HTML output {str(path)!r}: unknown suffix {path.suffix!r}; valid: "
@@ -155,24 +154,9 @@ def write_text_atomic(path: str | Path, text: str) -> Path:
         raise ViewerError(f"HTML output {str(path)!r} is a folder; give a file path")
     directory = path.parent if str(path.parent) else Path(".")
     try:
-        directory.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
+        return runlog.write_text_atomic(path, text)
     except OSError as exc:
         raise ViewerError(f"HTML output {str(path)!r}: cannot write into {str(directory)!r}: {exc}") from exc
-    try:
-        umask = os.umask(0)
-        os.umask(umask)
-        os.fchmod(fd, 0o666 & ~umask)
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            handle.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
 
 
 def export_html(robot: Robot, log: RunLog, path: str | Path, *, rate: float = 30.0,
