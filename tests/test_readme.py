@@ -80,3 +80,17 @@ def test_readme_figures_of_the_run_are_current():
     assert f"from inner step {entry_step(log)} " in README
     assert f"after {len(log.steps)} steps" in README
     assert f"{log.final['tilt'][0]:.4f} rad" in README.replace("−", "-")
+
+
+def test_readme_gait_figures_are_current():
+    """The gait table quotes the default climb-step: its lowest margin and feet error."""
+    from redundo import load_robot
+    from redundo.scenarios import climb_step
+    from redundo.summary import end_of_sample_errors
+
+    log = climb_step(load_robot())
+    lowest = min(s["com_margin"] for s in log.steps)
+    worst = max(end_of_sample_errors(log).values())
+    row = next(line for line in README.splitlines() if line.startswith("| climb-step, step 0.5 l |"))
+    assert f"| {lowest:.4f} m |" in row, (lowest, row)
+    assert f"| {worst:.1e} m |".replace("e-05", "e-5") in row, (worst, row)
