@@ -33,7 +33,10 @@ def robot(request, tmp_path_factory) -> Robot:
 
 @pytest.fixture(scope="module")
 def runs(robot: Robot) -> dict[str, RunLog]:
-    return {solver: step_prep(robot, solver=solver) for solver in ("qp", "law")}
+    """The run with each solver, and with the QP sent to ProxSuite at every step."""
+    logs = {solver: step_prep(robot, solver=solver) for solver in ("qp", "law")}
+    logs["proxsuite"] = step_prep(robot, solver="qp", parameters=LawParameters(qp_shortcut=False))
+    return logs
 
 
 @pytest.mark.parametrize("solver", ["qp", "law"])
@@ -79,11 +82,12 @@ def test_penalty_never_increases_once_inside(runs, solver):
     assert com[-1] < com[k_in], f"V_G {com[k_in]:.4g} at entry, {com[-1]:.4g} at the end"
 
 
-def test_solvers_agree_over_the_whole_run(runs):
-    qp, law = np.array(runs["qp"].column("q")), np.array(runs["law"].column("q"))
+@pytest.mark.parametrize("other", ["law", "proxsuite"])
+def test_solvers_agree_over_the_whole_run(runs, other):
+    qp, law = np.array(runs["qp"].column("q")), np.array(runs[other].column("q"))
     assert qp.shape == law.shape, f"runs of {len(qp)} and {len(law)} steps"
     assert np.abs(qp - law).max() < 1e-6
-    assert set(runs["qp"].column("status")) == {"ok"}, "no hard bound should be active in step-prep"
+    assert set(runs[other].column("status")) == {"ok"}, "no hard bound should be active in step-prep"
 
 
 def test_qp_step_equals_closed_form_along_the_run(robot, runs):
@@ -95,7 +99,8 @@ def test_qp_step_equals_closed_form_along_the_run(robot, runs):
 
     sup = log.steps[0]["support"]
     target = Target(target_task, Interval(sup["lo"], sup["hi"], tuple(sup["contacts"])))
-    law = RedundancyLaw(robot, objective, LawParameters(), solver="qp")
+    law = RedundancyLaw(robot, objective, LawParameters(qp_shortcut=False), solver="qp")
+    shortcut = RedundancyLaw(robot, objective, LawParameters(), solver="qp")
     checked = 0
     for step in log.steps[:: max(1, len(log.steps) // 15)]:
         state = compute_state(robot, np.array(step["q"]))
@@ -105,6 +110,9 @@ def test_qp_step_equals_closed_form_along_the_run(robot, runs):
             dq_qp, status = law.solve_qp(analysis, zeta, state.q)
             assert status is StepStatus.OK
             dq_law = law.solve_closed_form(analysis, zeta)
-            assert np.abs(dq_qp - dq_law).max() < 1e-8, f"k = {step['k']}, zeta = {zeta}"
+            assert np.abs(dq_qp - dq_law).max() < 1e-8, f"ProxSuite, k = {step['k']}, zeta = {zeta}"
+            dq_kkt, status = shortcut.solve_qp(analysis, zeta, state.q)
+            assert status is StepStatus.OK
+            assert np.abs(dq_kkt - dq_qp).max() < 1e-8, f"KKT shortcut, k = {step['k']}, zeta = {zeta}"
             checked += 1
     assert checked >= 10
