@@ -455,7 +455,8 @@ def test_qp_step_equals_closed_form(biped, problem):
     """With no hard bound active, the QP's step == the closed form of eq. 14 (1e-8 max-abs)."""
     q, state, objective, target, penalty = setup_problem(biped, problem)
     zeta = problem["zeta"]
-    law = RedundancyLaw(biped, objective, LawParameters(qp_shortcut=False, weights=tuple(problem["w"]), joint_limits=False),
+    law = RedundancyLaw(biped, objective,
+                        LawParameters(qp_shortcut=False, weights=tuple(problem["w"]), joint_limits=False),
                         solver="qp")
     analysis = law.analyse(state, target, penalty)
     note(f"sigma_min {analysis.sigma_min:.3g}, max|g| {max_abs(analysis.gradient):.3g}")
@@ -478,7 +479,8 @@ def test_qp_step_equals_closed_form(biped, problem):
         assert status is StepStatus.DAMPED, f"damping {analysis.damping} but status {status}"
 
     # The same with the joint limits as hard bounds.
-    law_b = RedundancyLaw(biped, objective, LawParameters(qp_shortcut=False, weights=tuple(problem["w"]), joint_limits=True),
+    law_b = RedundancyLaw(biped, objective,
+                          LawParameters(qp_shortcut=False, weights=tuple(problem["w"]), joint_limits=True),
                           solver="qp")
     dq_b, status_b = law_b.solve_qp(law_b.analyse(state, target, penalty), zeta, q)
     lb, ub = joint_bounds(biped, q)
@@ -511,7 +513,8 @@ def test_bounded_qp_equals_closed_form_near_stance(biped):
     target = Target(task, support)
     penalty = objective.evaluate(state, target.support)
     w = np.linspace(0.5, 3.0, biped.nv)
-    law = RedundancyLaw(biped, objective, LawParameters(qp_shortcut=False, weights=tuple(w), joint_limits=True), solver="qp")
+    law = RedundancyLaw(biped, objective, LawParameters(qp_shortcut=False, weights=tuple(w), joint_limits=True),
+                        solver="qp")
     analysis = law.analyse(state, target, penalty)
     zeta = 1e-3
     dq, status = law.solve_qp(analysis, zeta, q)
