@@ -513,8 +513,8 @@ def test_bounded_qp_equals_closed_form_near_stance(biped):
     target = Target(task, support)
     penalty = objective.evaluate(state, target.support)
     w = np.linspace(0.5, 3.0, biped.nv)
-    law = RedundancyLaw(biped, objective, LawParameters(qp_shortcut=False, weights=tuple(w), joint_limits=True),
-                        solver="qp")
+    params = LawParameters(qp_shortcut=False, weights=tuple(w), joint_limits=True)
+    law = RedundancyLaw(biped, objective, params, solver="qp")
     analysis = law.analyse(state, target, penalty)
     zeta = 1e-3
     dq, status = law.solve_qp(analysis, zeta, q)
