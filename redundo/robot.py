@@ -7,6 +7,10 @@ Pinocchio does for example-robot-data's robots:
   and pitch about y); nq = nv, q = (x, z, pitch, joints...).
 - ``free_flyer``: Pinocchio's free flyer; q = (x, y, z, quaternion, joints...).
 
+The spec's ``[locked_joints]`` are then removed (a reduced model, the joints fixed at
+their values: a humanoid's upper body, say) and its ``[sectors]`` replace the URDF's
+limits of the joints they name (see :mod:`redundo.spec`).
+
 Nothing here knows how many legs, links or degrees of freedom the robot has.
 """
 
@@ -22,7 +26,7 @@ import pinocchio as pin
 from .errors import InputError, SpecError, URDFError
 from .spec import Spec, load_spec
 
-__all__ = ["Robot", "LegIndices", "load_robot", "default_urdf", "URDF_DIR"]
+__all__ = ["Robot", "LegIndices", "load_robot", "default_urdf", "URDF_DIR", "lock_joints", "apply_sectors"]
 
 URDF_DIR = Path(__file__).resolve().parent.parent / "urdf"
 
@@ -117,9 +121,11 @@ class Robot:
         if spec.base == "planar":
             per_foot = [0, 2] + ([4] if spec.foot_pitch else [])
         else:
-            per_foot = [0, 1, 2]
+            per_foot = [0, 1, 2] + ([3, 4, 5] if spec.foot_orientation else [])
         self.task_rows = np.array([(k, r) for k in range(len(spec.feet)) for r in per_foot], dtype=int)
-        """(foot, row of its frame Jacobian) of each feet-task row."""
+        """(foot, row of its frame Jacobian) of each feet-task row (with ``task.foot_orientation``
+        the angular rows 3-5, which :func:`redundo.state.compute_state` turns into the rates
+        of the foot's roll, pitch and yaw)."""
 
         # The base is joint 1; everything after it is actuated.
         self.base_nq = model.joints[1].nq
@@ -183,6 +189,8 @@ class Robot:
             model = pin.buildModelFromUrdf(str(urdf_path), _base_joint(spec_obj.base))
         except (RuntimeError, ValueError) as exc:
             raise URDFError(f"URDF file {str(urdf_path)!r} cannot be parsed: {exc}") from exc
+        model = lock_joints(model, spec_obj, urdf_path.name)
+        apply_sectors(model, spec_obj, urdf_path.name)
         return cls(model, spec_obj, urdf_path.resolve(),
                    spec_path.resolve() if spec_path is not None else spec_obj.path)
 
@@ -216,7 +224,10 @@ class Robot:
 
     @property
     def task_size(self) -> int:
-        per_foot = (2 + int(self.spec.foot_pitch)) if self.planar else 3
+        if self.planar:
+            per_foot = 2 + int(self.spec.foot_pitch)
+        else:
+            per_foot = 6 if self.spec.foot_orientation else 3
         return per_foot * len(self.feet_frames)
 
     def describe(self) -> str:
@@ -247,6 +258,61 @@ def _check_masses(urdf_path: Path, text: str) -> None:
         if not math.isfinite(value) or value < 0:
             raise URDFError(f"{urdf_path.name}: link {link.get('name')!r} has mass {raw!r}; "
                             "masses must be finite numbers >= 0 [kg]")
+
+
+def _moving_joint(model: pin.Model, name: str, what: str, urdf_name: str) -> int:
+    """The id of the 1-dof joint *name* (nq = nv = 1), or a SpecError listing the joints."""
+    if not model.existJointName(name):
+        raise SpecError(f"{what}: joint {name!r} is not a moving joint of {urdf_name}; its joints are "
+                        f"{list(model.names)[2:]}")
+    jid = int(model.getJointId(name))
+    if jid < 2:
+        raise SpecError(f"{what}: joint {name!r} is the base; only the URDF's own joints qualify")
+    if model.joints[jid].nq != 1 or model.joints[jid].nv != 1:
+        raise SpecError(f"{what}: joint {name!r} has nq = {model.joints[jid].nq}, nv = "
+                        f"{model.joints[jid].nv}; only 1-dof joints (revolute, prismatic) qualify")
+    return jid
+
+
+def lock_joints(model: pin.Model, spec: Spec, urdf_name: str = "the URDF") -> pin.Model:
+    """The reduced model with the spec's ``[locked_joints]`` fixed at their values (the model
+    itself when there are none). Each must be a 1-dof joint at a value within its limits."""
+    if not spec.locked_joints:
+        return model
+    reference = np.array(pin.neutral(model), dtype=float)
+    ids = []
+    for name, value in spec.locked_joints.items():
+        jid = _moving_joint(model, name, f"locked_joints.{name}", urdf_name)
+        iq = int(model.joints[jid].idx_q)
+        lo, hi = float(model.lowerPositionLimit[iq]), float(model.upperPositionLimit[iq])
+        if not lo <= value <= hi:
+            raise SpecError(f"locked_joints.{name} = {value!r}: outside the joint's limits "
+                            f"[{lo:.6g}, {hi:.6g}] in {urdf_name}")
+        reference[iq] = value
+        ids.append(jid)
+    try:
+        return pin.buildReducedModel(model, sorted(ids), reference)
+    except (RuntimeError, ValueError) as exc:  # pragma: no cover - Pinocchio's own checks
+        raise SpecError(f"locked_joints: Pinocchio could not reduce {urdf_name}: {exc}") from exc
+
+
+def apply_sectors(model: pin.Model, spec: Spec, urdf_name: str = "the URDF") -> None:
+    """Replace the URDF's limits of the joints the spec's ``[sectors]`` names (in place).
+    A sector must lie within the URDF's limits: it narrows them, it never widens them."""
+    for name, (lo, hi) in spec.sectors.items():
+        if name in spec.locked_joints:  # also refused by the spec's own validation
+            raise SpecError(f"sectors.{name}: the joint is locked")
+        jid = _moving_joint(model, name, f"sectors.{name}", urdf_name)
+        iq = int(model.joints[jid].idx_q)
+        ulo, uhi = float(model.lowerPositionLimit[iq]), float(model.upperPositionLimit[iq])
+        if not ulo <= lo < hi <= uhi:
+            raise SpecError(f"sectors.{name} = [{lo!r}, {hi!r}]: must lie within the joint's limits "
+                            f"[{ulo:.6g}, {uhi:.6g}] in {urdf_name}")
+        lower = np.array(model.lowerPositionLimit)
+        upper = np.array(model.upperPositionLimit)
+        lower[iq], upper[iq] = lo, hi
+        model.lowerPositionLimit = lower
+        model.upperPositionLimit = upper
 
 
 def load_robot(urdf: str | Path | None = None, spec: str | Path | Spec | None = None) -> Robot:

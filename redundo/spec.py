@@ -11,6 +11,8 @@ A spec is a TOML file beside the URDF, with the same stem (``planar_biped.urdf``
 
     [task]
     foot_pitch = false              # planar only: add each foot's pitch to the task
+    foot_orientation = false        # free_flyer only: add each foot's roll, pitch, yaw (flat
+                                    # soles that do not turn: a humanoid's feet)
 
     [[feet]]                        # one table per foot
     name = "left"
@@ -36,7 +38,22 @@ A spec is a TOML file beside the URDF, with the same stem (``planar_biped.urdf``
     [stance]
     initial_tilt = 0.05             # [rad] chassis pitch of the step-prep stance
 
-Joint sectors are not in the spec: they are the URDF's joint limits.
+    [sectors]                       # optional: joint sectors [rad] replacing the URDF's limits
+    FL_HFE = [-0.2, 1.8]
+
+    [locked_joints]                 # optional: joints fixed at a value [rad], removed from q
+    torso_1_joint = 0.0
+
+Joint sectors are the URDF's joint limits, unless ``[sectors]`` names the joint: its
+[lo, hi] then replaces the URDF's limits everywhere redundo uses them (the joint
+penalty's interval, the QP's hard bounds, the nominal posture at the sector centres).
+A sector must lie within the URDF's limits, so that it only narrows them (Solo-12's URDF
+sets +/-10 rad, no real limits: its spec gives the sectors). ``[locked_joints]`` builds
+a reduced model (Pinocchio's ``buildReducedModel``) with those joints fixed at the given
+values, e.g. a humanoid's arms, torso and head, so that only its legs move; a locked joint
+must be a 1-dof joint of the URDF (nq = 1), not in a leg, at a value within its limits.
+Both tables are checked against the URDF when the robot is loaded
+(:meth:`redundo.robot.Robot.load`).
 """
 
 from __future__ import annotations
@@ -95,9 +112,19 @@ class Spec:
     kappa: float = 0.1
     weights: dict[str, float] = field(default_factory=dict)
     foot_pitch: bool = False
+    foot_orientation: bool = False
+    """free flyer: each foot's (roll, pitch, yaw) joins its position in the feet task, their
+    targets 0 (flat soles, the foot frame's x along the world's), so a flat sole stays flat
+    and does not turn on the ground; 6 task rows per foot instead of 3. The ZYX Euler angles
+    are those of the foot frame in the world, yaw in (-pi, pi]: a foot turned near pi (its
+    x along the world's -x) would wrap, which the gaits here, facing +x, never ask for."""
     initial_tilt: float = 0.0
     urdf: str | None = None
     path: Path | None = None
+    sectors: dict[str, tuple[float, float]] = field(default_factory=dict)
+    """joint name -> [lo, hi] sector [rad] replacing the URDF's limits."""
+    locked_joints: dict[str, float] = field(default_factory=dict)
+    """joint name -> value [rad] (or [m]) it is locked at in a reduced model."""
 
     def foot(self, name: str) -> Foot:
         for foot in self.feet:
@@ -166,7 +193,7 @@ def _known(source: str, table: dict[str, Any], allowed: tuple[str, ...], what: s
 def parse_spec(data: dict[str, Any], source: str = "<spec>", path: Path | None = None) -> Spec:
     """Validate a spec given as the dictionary its TOML file parses to."""
     _known(source, data, ("format", "urdf", "base", "chassis_frame", "task", "feet", "legs",
-                          "ranges", "penalty", "stance"), "key(s)")
+                          "ranges", "penalty", "stance", "sectors", "locked_joints"), "key(s)")
     fmt = data.get("format")
     if fmt != FORMAT:
         raise SpecError(f"{source}: format = {fmt!r}; this redundo reads spec format {FORMAT}")
@@ -181,12 +208,18 @@ def parse_spec(data: dict[str, Any], source: str = "<spec>", path: Path | None =
     task = data.get("task", {})
     if not isinstance(task, dict):
         raise SpecError(f"{source}: [task] must be a table")
-    _known(source + " [task]", task, ("foot_pitch",), "key(s)")
+    _known(source + " [task]", task, ("foot_pitch", "foot_orientation"), "key(s)")
     foot_pitch = task.get("foot_pitch", False)
     if not isinstance(foot_pitch, bool):
         raise SpecError(f"{source}: task.foot_pitch = {foot_pitch!r}: must be true or false")
     if foot_pitch and base != "planar":
         raise SpecError(f"{source}: task.foot_pitch = true is only available for base = 'planar'")
+    foot_orientation = task.get("foot_orientation", False)
+    if not isinstance(foot_orientation, bool):
+        raise SpecError(f"{source}: task.foot_orientation = {foot_orientation!r}: must be true or false")
+    if foot_orientation and base != "free_flyer":
+        raise SpecError(f"{source}: task.foot_orientation = true is only available for base = "
+                        "'free_flyer' (a planar robot has task.foot_pitch)")
 
     raw_feet = data.get("feet")
     if not isinstance(raw_feet, list) or not raw_feet:
@@ -267,9 +300,28 @@ def parse_spec(data: dict[str, Any], source: str = "<spec>", path: Path | None =
     _known(source + " [stance]", stance, ("initial_tilt",), "key(s)")
     initial_tilt = _number(source, "stance.initial_tilt", stance.get("initial_tilt", 0.0))
 
+    raw_sectors = data.get("sectors", {})
+    if not isinstance(raw_sectors, dict):
+        raise SpecError(f"{source}: [sectors] must be a table of joint = [lo, hi] [rad]")
+    sectors = {name: _interval(source, f"sectors.{name}", value) for name, value in raw_sectors.items()}
+    raw_locked = data.get("locked_joints", {})
+    if not isinstance(raw_locked, dict):
+        raise SpecError(f"{source}: [locked_joints] must be a table of joint = value [rad]")
+    locked = {name: _number(source, f"locked_joints.{name}", value) for name, value in raw_locked.items()}
+    leg_joints = {j: leg.name for leg in legs for j in leg.joints}
+    for name in locked:
+        if name in leg_joints:
+            raise SpecError(f"{source}: locked_joints.{name}: the joint is in leg {leg_joints[name]!r}; "
+                            "a leg's joints must move")
+        if name in sectors:
+            raise SpecError(f"{source}: joint {name!r} is both locked and given a sector; a locked "
+                            "joint does not move")
+
     return Spec(base=base, chassis_frame=chassis, feet=tuple(feet), legs=tuple(legs),
                 ranges=ranges, exponent=exponent, kappa=kappa, weights=weights,
-                foot_pitch=foot_pitch, initial_tilt=initial_tilt, urdf=urdf, path=path)
+                foot_pitch=foot_pitch, foot_orientation=foot_orientation, initial_tilt=initial_tilt,
+                urdf=urdf, path=path,
+                sectors=sectors, locked_joints=locked)
 
 
 def load_spec(path: str | Path) -> Spec:

@@ -18,7 +18,8 @@ __all__ = ["stance", "ground_task"]
 
 
 def ground_task(robot: Robot, feet_xy: np.ndarray, ground: float = 0.0) -> np.ndarray:
-    """The task vector of feet at (x[, y]) on the ground z = *ground*, soles flat."""
+    """The task vector of feet at (x[, y]) on the ground z = *ground*, soles flat (and, with
+    ``task.foot_orientation``, the foot frames' x along the world's)."""
     rows: list[float] = []
     for xy in np.atleast_2d(feet_xy):
         if robot.planar:
@@ -27,6 +28,8 @@ def ground_task(robot: Robot, feet_xy: np.ndarray, ground: float = 0.0) -> np.nd
                 rows.append(0.0)
         else:
             rows += [float(xy[0]), float(xy[1]), ground]
+            if robot.spec.foot_orientation:
+                rows += [0.0, 0.0, 0.0]
     return np.array(rows)
 
 
@@ -87,5 +90,10 @@ def stance(robot: Robot, tilt: float | np.ndarray | None = None, ground: float =
     outside = (q[robot.actuated_q] < robot.joint_lower) | (q[robot.actuated_q] > robot.joint_upper)
     if np.any(outside):
         names = [robot.model.names[int(j)] for j in np.flatnonzero(outside) + 2]
-        raise ScenarioError(f"{robot.model.name}: the stance needs joints {names} outside their sectors")
+        detail = ", ".join(f"{robot.model.names[int(j) + 2]} = {q[robot.actuated_q][j]:.3f} rad (sector "
+                           f"[{robot.joint_lower[j]:.3f}, {robot.joint_upper[j]:.3f}])"
+                           for j in np.flatnonzero(outside))
+        raise ScenarioError(f"{robot.model.name}: the stance needs joints {names} outside their sectors: "
+                            f"the feet cannot reach the ground z = {ground} with the legs in their sectors "
+                            f"({detail})")
     return q

@@ -110,6 +110,23 @@ def _tilt_jacobian(rotation: np.ndarray, angular_jacobian: np.ndarray, planar: b
     return np.vstack([rates[2], rates[1]])
 
 
+def _with_feet_orientation(feet_position: np.ndarray, feet_rotation: np.ndarray,
+                           feet_jacobian: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The 3D feet task with orientations (spec ``task.foot_orientation``): per foot
+    (x, y, z, roll, pitch, yaw), the ZYX Euler angles of the foot frame, and its Jacobian
+    (the angles' rates are E(yaw, pitch)^-1 omega, as for the chassis tilt)."""
+    rows, jac_rows = [], []
+    for p, R, J in zip(feet_position, feet_rotation, feet_jacobian, strict=True):
+        yaw = math.atan2(R[1, 0], R[0, 0])
+        roll, pitch = tilt_angles(R, False)
+        cy, sy, cp, sp = math.cos(yaw), math.sin(yaw), math.cos(pitch), math.sin(pitch)
+        E = np.array([[0.0, -sy, cy * cp], [0.0, cy, sy * cp], [1.0, 0.0, -sp]])
+        rates = np.linalg.solve(E, J[3:])  # rows: yaw, pitch, roll
+        rows.append(np.concatenate([p, [roll, pitch, yaw]]))
+        jac_rows.append(np.vstack([J[:3], rates[2], rates[1], rates[0]]))
+    return np.concatenate(rows), np.vstack(jac_rows)
+
+
 def pinocchio_passes(robot: Robot, q: np.ndarray) -> np.ndarray:
     """The Pinocchio passes of one step, into ``robot.data``: joint Jacobians with forward
     kinematics, frame placements, and the CoM of all links with its Jacobian (returned)."""
@@ -172,6 +189,8 @@ def compute_state(robot: Robot, q: np.ndarray) -> KinematicState:
             task[pitch_rows] = [np.arctan2(R[0, 2], R[2, 2]) for R in feet_rotation]
     else:
         task = feet_position.reshape(-1).copy()
+        if robot.spec.foot_orientation:
+            task, task_jacobian = _with_feet_orientation(feet_position, feet_rotation, feet_jacobian)
 
     state = KinematicState(
         q=q, feet_position=feet_position, feet_rotation=feet_rotation, feet_jacobian=feet_jacobian,

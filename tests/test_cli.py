@@ -82,7 +82,7 @@ def test_parser_choices_match_the_library():
     text = build_parser().format_help()
     assert "simulate" in text
     assert SOLVERS == ("qp", "law")
-    assert sorted(SCENARIOS) == ["climb-step", "disturbance", "step-prep", "walk"]
+    assert sorted(SCENARIOS) == ["climb-step", "crawl", "disturbance", "step-prep", "walk"]
     sim_help = exit_code_help(["simulate", "--help"])
     for name in SCENARIOS:
         assert name in sim_help
@@ -160,7 +160,8 @@ def test_simulate_explicit_urdf_and_spec(tmp_path, capsys):
 
 # ----------------------------------------------------------------- usage errors (2)
 @pytest.mark.parametrize("argv,needle,choices", [
-    (["simulate", "crawl"], "invalid choice: 'crawl'", ["step-prep", "climb-step", "walk", "disturbance"]),
+    (["simulate", "trot"], "invalid choice: 'trot'", ["step-prep", "climb-step", "walk", "disturbance",
+                                                      "crawl"]),
     (["simulate", "step-prep", "--solver", "foo"], "invalid choice: 'foo'", ["qp", "law"]),
 ])
 def test_unknown_choice_exits_2(tmp_path, capsys, argv, needle, choices):

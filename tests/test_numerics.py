@@ -193,14 +193,17 @@ def _constraint(robot: Robot, term: str):
     return found[0]
 
 
-def _check_constraint(robot: Robot, constraint, support, q: np.ndarray, what: str) -> None:
+def _check_constraint(robot: Robot, constraint, support, q: np.ndarray, what: str,
+                      pairs: bool = True) -> None:
     state = compute_state(robot, q)
     s, ds = constraint.evaluate(state, support)
     assert s.ndim == 1 and ds.shape == (len(s), robot.nv), f"{what}: shapes s {s.shape}, ds {ds.shape}"
     assert np.all(np.isfinite(s)) and np.all(np.isfinite(ds)), f"{what}: non-finite s or ds"
     # Each interval gives (y - hi)/h and (lo - y)/h: the two halves sum to -2 (normalisation).
+    # (A support polygon gives one inequality per edge instead: pairs=False.)
     n = len(s) // 2
-    assert np.allclose(s[:n] + s[n:], -2.0, atol=1e-12), f"{what}: pairs s_hi + s_lo = {s[:n] + s[n:]}"
+    assert not pairs or np.allclose(s[:n] + s[n:], -2.0, atol=1e-12), (
+        f"{what}: pairs s_hi + s_lo = {s[:n] + s[n:]}")
     numeric = central_difference(robot, q, lambda qq: constraint.evaluate(compute_state(robot, qq),
                                                                           support)[0])
     # s is normalised by half-widths down to 0.05 (the CoM interval): 1e-6 abs still holds with margin.
@@ -238,7 +241,7 @@ def test_solo12_com_constraint(solo12):
         support = support_from_feet(solo12.spec, state.feet_position, list(solo12.spec.foot_names))
     except InputError as exc:
         pytest.skip(f"support_from_feet has no 3D support region yet: {exc}")
-    _check_constraint(solo12, CenterOfMassInSupport(), support, q, "solo12 com")
+    _check_constraint(solo12, CenterOfMassInSupport(), support, q, "solo12 com", pairs=False)
 
 
 # ---------------------------------------------------------------- 3. penalty gradient

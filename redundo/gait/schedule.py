@@ -1,4 +1,5 @@
-"""Contact schedules and feet trajectories for the scenarios: climbing a step, walking.
+"""Contact schedules and feet trajectories for the scenarios: climbing a step, walking
+(planar bipeds), a quadruped's crawl (3D).
 
 Every length is in metres, with defaults relative to the robot's mean leg link length
 ``l`` (:func:`mean_link_length`), so that a URDF swap keeps sensible proportions.
@@ -19,7 +20,7 @@ from .terrain import Terrain
 from .trajectory import FeetTrajectory, swing_profile
 
 __all__ = ["GaitParameters", "mean_link_length", "leg_length", "leg_lengths", "climb_step_trajectory",
-           "walk_trajectory", "hold_trajectory"]
+           "walk_trajectory", "hold_trajectory", "crawl_order", "crawl_trajectory"]
 
 
 def _leg_segments(robot: Robot) -> list[list[float]]:
@@ -251,3 +252,64 @@ def hold_trajectory(robot: Robot, start: np.ndarray, stance_foot: str, lift: flo
         b.stance.append((stance_foot,))
         b.phase.append("hold")
     return b.build()
+
+
+def crawl_order(robot: Robot, start: np.ndarray) -> tuple[str, ...]:
+    """The feet of a quadruped in the order of the classic crawl (wave gait): a hind foot,
+    the front foot on its side, the other hind foot, the other front foot (left side
+    first). Front and hind, left and right are read from the feet's places in *start*
+    (nfeet, 3): x ahead of the feet's centre is front, y to its left (world +y) is left."""
+    feet = robot.spec.foot_names
+    if len(feet) != 4 or robot.planar:
+        raise InputError(f"the crawl is for quadrupeds with a 3D base; {robot.model.name} has feet "
+                         f"{list(feet)} and base {robot.spec.base!r}")
+    start = np.asarray(start, dtype=float)
+    centre = start.mean(axis=0)
+    front = {f for f, p in zip(feet, start, strict=True) if p[0] > centre[0]}
+    left = {f for f, p in zip(feet, start, strict=True) if p[1] > centre[1]}
+    if len(front) != 2 or len(left) != 2 or len(front & left) != 1:
+        raise InputError(f"the crawl needs two front and two hind feet, two on each side; the feet "
+                         f"{list(feet)} stand at x, y = {np.round(start[:, :2], 4).tolist()} m")
+
+    def foot(is_front: bool, is_left: bool) -> str:
+        return next(f for f in feet if (f in front) == is_front and (f in left) == is_left)
+
+    return (foot(False, True), foot(True, True), foot(False, False), foot(True, False))
+
+
+def crawl_trajectory(robot: Robot, start: np.ndarray, cycles: int, params: GaitParameters,
+                     order: tuple[str, ...] | None = None,
+                     ground: float = 0.0) -> tuple[FeetTrajectory, Terrain]:
+    """A statically stable crawl on flat ground, *cycles* times: for each foot in *order*
+    (default :func:`crawl_order`), the CoM is moved into the support triangle of the three
+    other feet with all four on the ground (``unload-<foot>``, the region shrinking from
+    the four feet's polygon to the triangle), then the foot swings ``gait.stride``
+    forward (+x; default 0.6 l) over the triangle (``swing-<foot>``). One foot swings at a
+    time; each cycle moves every foot, and the body with them, one stride forward."""
+    if isinstance(cycles, bool) or not isinstance(cycles, int) or cycles < 1:
+        raise InputError(f"cycles = {cycles!r}: must be an integer >= 1")
+    feet = robot.spec.foot_names
+    order = crawl_order(robot, start) if order is None else tuple(order)
+    if sorted(order) != sorted(feet):
+        raise InputError(f"crawl order {list(order)}: must name each of the feet {list(feet)} once")
+    l = mean_link_length(robot)
+    stride = params.length("stride", l, 0.6)
+    reach = leg_length(robot)
+    if not 0 < stride < reach:
+        raise InputError(f"stride = {stride!r} m: must be > 0 and shorter than the legs ({reach:.4g} m)")
+    clearance = params.length("clearance", l, 0.2)
+    if not clearance > 0:
+        raise InputError(f"clearance = {clearance!r} m: a crawl's swing must leave the ground (> 0)")
+    terrain = Terrain.flat(ground)
+    b = _Builder(feet, start, params.dt)
+    b.hold("settle", params.samples_settle, feet)
+    for _ in range(cycles):
+        for moving in order:
+            k = feet.index(moving)
+            others = tuple(f for f in feet if f != moving)
+            goal = b.current[k] + np.array([stride, 0.0, 0.0])
+            b.hold(f"unload-{moving}", params.samples_transfer, others)
+            b.swing(f"swing-{moving}", params.samples_swing, moving, goal,
+                    max(b.current[k][2], goal[2]) + clearance)
+    b.hold("settle", params.samples_settle, feet)
+    return b.build(), terrain

@@ -8,7 +8,8 @@ to be over (``stance[n]``, a subset of the contacts) and a phase name.
 The CoM's target region of each sample (:func:`target_supports`): the hull of the
 stance soles; during a *transfer* (a run of samples in which the stance is a strict
 subset of the contacts, feet fixed), the region shrinks smoothly from the hull of all
-contact soles to the stance soles over the first ``shrink`` fraction of the run, so
+contact soles to the stance soles over the first ``shrink`` fraction of the run (an
+interval's ends move; a 3D robot's polygon is the Minkowski combination of the two), so
 that the CoM is always inside the region it is asked to be in, and the region is always
 inside the physical support.
 
@@ -36,7 +37,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..spec import Spec
-from ..support import Interval, SupportRegion, support_from_feet
+from ..support import Interval, Polygon, SupportRegion, support_from_feet
 
 __all__ = ["FeetTrajectory", "minimum_jerk", "swing_profile", "target_supports", "read_feet_file",
            "write_feet_csv", "task_of"]
@@ -128,7 +129,8 @@ class FeetTrajectory:
 
 
 def task_of(spec: Spec, positions: np.ndarray) -> np.ndarray:
-    """The feet task vector of world positions (nfeet, 3): (x, z[, 0]) per foot planar, (x, y, z) 3D."""
+    """The feet task vector of world positions (nfeet, 3): (x, z[, 0]) per foot planar,
+    (x, y, z[, 0, 0, 0]) 3D (the zeros: roll, pitch, yaw with ``task.foot_orientation``)."""
     rows: list[float] = []
     for p in positions:
         if spec.base == "planar":
@@ -137,12 +139,19 @@ def task_of(spec: Spec, positions: np.ndarray) -> np.ndarray:
                 rows.append(0.0)
         else:
             rows += [float(p[0]), float(p[1]), float(p[2])]
+            if spec.foot_orientation:
+                rows += [0.0, 0.0, 0.0]  # flat soles, the foot frame's x along the world's
     return np.array(rows)
 
 
 def _interpolate(a: SupportRegion, b: SupportRegion, w: float) -> SupportRegion:
+    """The region a fraction *w* of the way from *a* to *b* (b inside a): an interval's ends
+    move linearly; a polygon is the Minkowski combination (1 - w) a + w b, which holds b,
+    lies in a and shrinks as w grows (:meth:`redundo.support.Polygon.shrunk_towards`)."""
     if isinstance(a, Interval) and isinstance(b, Interval):
         return Interval(a.lo + (b.lo - a.lo) * w, a.hi + (b.hi - a.hi) * w, b.contacts)
+    if isinstance(a, Polygon) and isinstance(b, Polygon):
+        return a.shrunk_towards(b, min(max(w, 0.0), 1.0))
     raise InputError(f"cannot shrink a {a.kind} support region into a {b.kind} one")
 
 

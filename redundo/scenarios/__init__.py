@@ -9,16 +9,19 @@ from collections.abc import Callable
 
 from ..errors import ScenarioError
 from ..runlog import RunLog
+from .crawl import crawl
 from .gait_scenarios import climb_step, disturbance, feet_file, walk
 from .step_prep import step_prep
 
-__all__ = ["SCENARIOS", "get_scenario", "step_prep", "climb_step", "walk", "disturbance", "feet_file"]
+__all__ = ["SCENARIOS", "get_scenario", "step_prep", "climb_step", "walk", "disturbance", "feet_file",
+           "crawl"]
 
 SCENARIOS: dict[str, Callable[..., RunLog]] = {
     "step-prep": step_prep,
     "climb-step": climb_step,
     "walk": walk,
     "disturbance": disturbance,
+    "crawl": crawl,
 }
 
 

@@ -1,9 +1,13 @@
-"""The paper's first simulation: preparing a step (section 4, fig. 1-3).
+"""The paper's first simulation: preparing a step (section 4, fig. 1-3), on any robot.
 
-From a double-support stance computed from the spec (feet on the ground, the CoM
-between them, the chassis tilted by the spec's ``stance.initial_tilt``), the CoM
-region switches to the stance foot's sole while the feet stay where they are, and
-the inner loop runs until stationary.
+From a stance computed from the spec (every foot on the ground, the CoM over their
+support, the chassis tilted by the spec's ``stance.initial_tilt``), the CoM region
+switches to the support that is left when one foot lifts, while the feet stay where
+they are, and the inner loop runs until stationary. The foot that lifts is *lift*
+(default: the spec's last foot); the paper's biped equivalently names its
+*stance_foot* (default: its first foot, so the last one lifts). For a 3D robot the
+support left is the polygon of the other feet's soles (a quadruped's support triangle,
+a humanoid's stance sole), turned with the feet as they stand.
 """
 
 from __future__ import annotations
@@ -20,7 +24,7 @@ from ..stance import stance
 from ..state import compute_state
 from ..support import support_from_feet
 
-__all__ = ["step_prep", "ranges_of"]
+__all__ = ["step_prep", "ranges_of", "stance_feet_of"]
 
 
 def ranges_of(robot: Robot) -> dict[str, object]:
@@ -54,25 +58,48 @@ def header_of(robot: Robot, scenario: str, solver: str, law: LawParameters,
     }
 
 
+def stance_feet_of(feet: tuple[str, ...], stance_foot: str | None, lift: str | None) -> tuple[str, ...]:
+    """The feet left on the ground: *stance_foot* alone, or every foot but *lift* (default:
+    every foot but the last)."""
+    if stance_foot is not None and lift is not None:
+        raise InputError(f"give the stance foot ({stance_foot!r}) or the foot that lifts ({lift!r}), "
+                         "not both")
+    if stance_foot is not None:
+        if stance_foot not in feet:
+            raise InputError(f"stance foot {stance_foot!r}; valid: {list(feet)}")
+        return (stance_foot,)
+    if len(feet) < 2:
+        raise InputError(f"step-prep lifts a foot: the robot needs at least two feet, it has {list(feet)}")
+    lift = feet[-1] if lift is None else lift
+    if lift not in feet:
+        raise InputError(f"foot to lift {lift!r}; valid: {list(feet)}")
+    return tuple(f for f in feet if f != lift)
+
+
 def step_prep(robot: Robot, *, solver: str = "qp", steps: int = 2000,
               parameters: LawParameters | None = None, stance_foot: str | None = None,
               tilt: float | None = None, stopping: Stopping | None = None,
-              objective: Objective | None = None) -> RunLog:
-    """Run step-prep on *robot*; the CoM goes onto *stance_foot* (default: the spec's first foot)."""
+              objective: Objective | None = None, lift: str | None = None) -> RunLog:
+    """Run step-prep on *robot*: the CoM goes onto the support of the feet left when *lift*
+    lifts (default: the spec's last foot), or onto *stance_foot* alone (not both).
+
+    For the paper's biped the default is its first foot's sole (the second foot lifts)."""
     parameters = parameters or LawParameters()
     stopping = stopping or Stopping(max_steps=steps)
     feet = robot.spec.foot_names
-    stance_foot = stance_foot or feet[0]
-    if stance_foot not in feet:
-        raise InputError(f"stance foot {stance_foot!r}; valid: {list(feet)}")
+    stance_feet = stance_feet_of(feet, stance_foot, lift)
+    lifted = [f for f in feet if f not in stance_feet]
     q0 = stance(robot, tilt)
     state = compute_state(robot, q0)
-    double = support_from_feet(robot.spec, state.feet_position, feet)
-    single = support_from_feet(robot.spec, state.feet_position, [stance_foot])
+    rotations = None if robot.planar else state.feet_rotation
+    double = support_from_feet(robot.spec, state.feet_position, feet, rotations)
+    single = support_from_feet(robot.spec, state.feet_position, stance_feet, rotations)
     target = Target(state.task.copy(), single)
     law = RedundancyLaw(robot, objective or default_objective(robot), parameters, solver)
     header = header_of(robot, "step-prep", solver, parameters, {
-        "stopping": stopping.as_dict(), "stance_foot": stance_foot,
+        "stopping": stopping.as_dict(),
+        "stance_foot": stance_feet[0] if len(stance_feet) == 1 else None,
+        "stance_feet": list(stance_feet), "lift": lifted[0] if len(lifted) == 1 else None,
         "initial_tilt": robot.spec.initial_tilt if tilt is None else tilt})
     header["ranges"]["com"] = [{"phase": "stance", "support": double.to_dict()},  # type: ignore[index]
                                {"phase": "step-prep", "support": single.to_dict()}]
