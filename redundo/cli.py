@@ -6,6 +6,11 @@
     redundo simulate --feet FILE [...]      # your own feet trajectory (CSV or JSON)
     redundo view RUN.json [--html out.html] [--live] [--port P]
     redundo view --urdf PATH [--spec PATH]  # any robot in its stance
+    redundo plan SCENARIO [--method gradient|lbfgs] [--adjoint exact|paper] [--iterations N]
+                          [--out plan.json] [--plot fig.png]
+    redundo simulate SCENARIO --track plan.json
+    redundo sweep SCENARIO --grid grid.toml [--jobs N] [--dask ADDRESS]
+    redundo bench [--quick] [--json bench.json]
 
 Exit status: 0 when the run was done (whatever it shows), 1 when it could not be
 done (bad URDF, spec or input: the message says which value and what is valid),
@@ -52,12 +57,14 @@ def _vector3(text: str) -> tuple[float, float, float]:
 # Which scenario takes which option (the option's argparse destination).
 _OPTIONS = {
     "feet": ("step_height", "step_x", "iterations"),
-    "step-prep": (),
+    "step-prep": ("lift",),
     "climb-step": ("step_height", "clearance", "iterations", "samples_transfer", "samples_swing", "dt",
                    "massless_legs"),
     "walk": ("strides", "stride", "clearance", "iterations", "samples_transfer", "samples_swing", "dt",
              "massless_legs"),
     "disturbance": ("iterations", "samples_transfer", "dt", "payload", "payload_offset"),
+    "crawl": ("cycles", "stride", "clearance", "iterations", "samples_transfer", "samples_swing", "dt",
+              "massless_legs"),
 }
 
 
@@ -72,7 +79,7 @@ def _scenario_options(args: argparse.Namespace, name: str) -> dict[str, object]:
         raise InputError(f"{flags} do(es) not apply to {name!r}; its options: "
                          + (", ".join("--" + o.replace("_", "-") for o in _OPTIONS[name]) or "none"))
     if name == "step-prep":
-        return {}
+        return {} if args.lift is None else {"lift": args.lift}
     if name == "feet":
         options: dict[str, object] = {"path": args.feet, "step_x": args.step_x,
                                       "step_height": args.step_height or 0.0}
@@ -85,8 +92,10 @@ def _scenario_options(args: argparse.Namespace, name: str) -> dict[str, object]:
                                                  "samples_transfer", "samples_swing", "dt")
                    if getattr(args, k) is not None}
     options = {"gait": GaitParameters(**gait_fields)}  # type: ignore[arg-type]
-    if name in ("climb-step", "walk"):
+    if name in ("climb-step", "walk", "crawl"):
         options["massless_legs"] = args.massless_legs
+    if name == "crawl" and args.cycles is not None:
+        options["cycles"] = args.cycles
     if name == "walk" and args.strides is not None:
         options["strides"] = args.strides
     if name == "disturbance":
@@ -129,8 +138,14 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--plot", type=Path, default=None, help="write the figure here (PNG/SVG/PDF)")
     sim.add_argument("--html", type=Path, default=None,
                      help="write the run as one self-contained HTML page (meshcat; opens from disk)")
+    sim.add_argument("--track", type=Path, default=None, metavar="PLAN.json",
+                     help="climb-step, walk, disturbance: follow this plan (written by `redundo plan`) "
+                          "on-line, with a cost on the distance to it")
     sim.add_argument("--joints-csv", type=Path, default=None,
                      help="write the timed joint trajectory (one row per sample) here")
+    sim.add_argument("--lift", default=None, metavar="FOOT",
+                     help="step-prep: the foot that lifts; the CoM goes onto the other feet's support "
+                          "(default: the spec's last foot)")
     gait = sim.add_argument_group(
         "gait scenarios (climb-step, walk, disturbance, --feet)",
         "lengths in metres; their defaults are multiples of the robot's mean leg link length l")
@@ -141,6 +156,8 @@ def build_parser() -> argparse.ArgumentParser:
                            "of this height at --step-x")
     gait.add_argument("--step-x", type=float, default=None, help="with --feet: x of a step's edge [m]")
     gait.add_argument("--strides", type=_positive_int, default=None, help="walk: strides (default 2)")
+    gait.add_argument("--cycles", type=_positive_int, default=None,
+                      help="crawl: cycles of the wave gait, each foot one stride forward (default 2)")
     gait.add_argument("--stride", type=float, default=None, help="walk: stride length [m] (default 0.6 l)")
     gait.add_argument("--clearance", type=float, default=None,
                       help="swing sole clearance over the terrain [m] (default 0.2 l)")
@@ -163,6 +180,14 @@ def build_parser() -> argparse.ArgumentParser:
     from .viewer.command import add_view_command
 
     add_view_command(commands)
+
+    from .planner.command import add_plan_command
+
+    add_plan_command(commands)
+
+    from .sweep import add_sweep_command
+
+    add_sweep_command(commands)
 
     bench = commands.add_parser(
         "bench", help="time one on-line step against the floor and Pink, side by side",
@@ -214,7 +239,13 @@ def _simulate(args: argparse.Namespace) -> int:
     options = _scenario_options(args, name)
     robot = load_robot(args.urdf, args.spec)
     parameters = None if args.zeta is None else LawParameters(zeta=args.zeta)
-    log = scenario(robot, solver=args.solver, steps=args.steps, parameters=parameters, **options)
+    if args.track is not None:
+        from .planner.command import track_run
+
+        log = track_run(args.track, robot, name, options, solver=args.solver, steps=args.steps,
+                        parameters=parameters)
+    else:
+        log = scenario(robot, solver=args.solver, steps=args.steps, parameters=parameters, **options)
     log.header["steps_run"] = len(log.steps)
     print(summarise(log))
     if args.joints_csv is not None:

@@ -141,8 +141,15 @@ def run_trajectory(robot: Robot, trajectory: FeetTrajectory, terrain: Terrain, *
                    solver: str = "qp", parameters: LawParameters | None = None, iterations: int = 10,
                    final_steps: int = 2000, massless_legs: bool = False,
                    events: Mapping[int, Event] | None = None, check: bool = True,
-                   header: dict[str, Any] | None = None) -> RunLog:
-    """Run *trajectory* on *robot*: returns the run log (see the module doc for its keys)."""
+                   header: dict[str, Any] | None = None,
+                   objective_for_sample: Callable[[int], Objective] | None = None) -> RunLog:
+    """Run *trajectory* on *robot*: returns the run log (see the module doc for its keys).
+
+    *objective_for_sample*, if given, is called with each sample's index before its inner
+    iterations and gives the objective the law minimises there (instead of
+    :func:`gait_objective`; the off-line planner's tracking adds a cost on the distance to
+    the plan this way); the reachability check always uses :func:`gait_objective`.
+    """
     from .step_prep import header_of
 
     parameters = parameters or LawParameters()
@@ -169,6 +176,11 @@ def run_trajectory(robot: Robot, trajectory: FeetTrajectory, terrain: Terrain, *
             events[n](robot)
             penalty = None  # the model changed: V must be evaluated again
             state = compute_state(robot, state.q)
+        if objective_for_sample is not None:
+            sample_objective = objective_for_sample(n)
+            if sample_objective is not law.objective:
+                law = RedundancyLaw(robot, sample_objective, parameters, solver)
+                penalty = None  # another V
         # The first sample settles from the stance until stationary, then every sample runs
         # a fixed number of inner iterations.
         count = final_steps if n == 0 else iterations

@@ -1,0 +1,275 @@
+"""The ``plan`` command, and ``simulate --track``'s runner.
+
+    redundo plan SCENARIO [--method gradient|lbfgs] [--adjoint exact|paper] [--iterations N]
+                          [--init online|zero] [--out plan.json] [--plot fig.png]
+                          [--urdf PATH] [--spec PATH] [gait options as for simulate]
+
+It runs the on-line law on the scenario's trajectory, then the off-line planner from
+there, with a progress bar on stderr, prints the plan's cost against the on-line law's,
+and writes the plan file (:mod:`redundo.planner.planfile`) and its figure
+(:mod:`redundo.planner.plots`). Ctrl-C during the optimisation keeps the best plan so far
+and writes it whole (its header's status says ``interrupted``; exit status 130); Ctrl-C
+before it (while the on-line law runs) writes nothing (exit status 1).
+
+:func:`add_plan_command` adds the command to ``redundo``'s sub-commands;
+:func:`track_run` runs ``redundo simulate SCENARIO --track plan.json``;
+``python -m redundo.planner plan ...`` runs the command alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any, TextIO
+
+from ..errors import InputError, RedundoError
+from ..law import LawParameters
+from ..robot import Robot
+from ..runlog import RunLog
+from .adjoint import ADJOINTS
+from .errors import PlanError
+from .plan import INITS
+from .setup import PLANNABLE
+from .solvers import METHODS
+from .tracking import DEFAULT_TRACKING_WEIGHT
+
+__all__ = ["add_plan_command", "plan_command", "track_run", "ProgressBar", "main"]
+
+INTERRUPTED = 130
+
+_GAIT = ("step_height", "stride", "clearance", "samples_transfer", "samples_swing", "dt")
+_OPTIONS = {
+    "climb-step": ("step_height", "clearance", "samples_transfer", "samples_swing", "dt"),
+    "walk": ("strides", "stride", "clearance", "samples_transfer", "samples_swing", "dt"),
+    "disturbance": ("samples_transfer", "dt"),
+}
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{value} must be >= 1")
+    return value
+
+
+class ProgressBar:
+    """A one-line progress bar on *stream*: iteration, cost and |g|, redrawn in place."""
+
+    def __init__(self, total: int, stream: TextIO | None = None, width: int = 30, label: str = "plan"):
+        self.total = total
+        self.stream = stream if stream is not None else sys.stderr
+        self.width = width
+        self.label = label
+        self.start = time.perf_counter()
+        self.drawn = False
+
+    def __call__(self, iteration: int, cost: float, gradient: float) -> None:
+        if iteration == 0:
+            self.start = time.perf_counter()  # the optimisation starts: time it alone
+        done = min(self.width, round(self.width * iteration / max(1, self.total)))
+        bar = "#" * done + "-" * (self.width - done)
+        g = f"{gradient:.2e}" if math.isfinite(gradient) else "-"
+        self.stream.write(f"\r{self.label} [{bar}] {iteration}/{self.total} cost {cost:.6f} |g| {g} "
+                          f"{time.perf_counter() - self.start:.1f} s ")
+        self.stream.flush()
+        self.drawn = True
+
+    def close(self) -> None:
+        if self.drawn:
+            self.stream.write("\n")
+            self.stream.flush()
+            self.drawn = False
+
+
+def add_plan_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``plan`` command's arguments, on *parser*."""
+    parser.add_argument("scenario", choices=PLANNABLE, help="scenario whose feet trajectory to plan")
+    parser.add_argument("--urdf", type=Path, default=None,
+                        help="robot URDF (default: urdf/planar_biped.urdf)")
+    parser.add_argument("--spec", type=Path, default=None,
+                        help="robot spec TOML (default: the .toml beside the URDF)")
+    parser.add_argument("--method", choices=METHODS, default="lbfgs",
+                        help="gradient: the paper's forward-backward gradient method with a line search; "
+                             "lbfgs: scipy's L-BFGS on the same cost and exact gradient (default lbfgs)")
+    parser.add_argument("--adjoint", choices=sorted(ADJOINTS), default="exact",
+                        help="exact: the discrete adjoint of the problem as implemented; paper: eq. 6, "
+                             "which neglects how J^R and N depend on q (gradient method only)")
+    parser.add_argument("--iterations", type=_positive_int, default=200,
+                        help="largest number of iterations of the optimiser (default 200)")
+    parser.add_argument("--init", choices=INITS, default="online",
+                        help="start from the controls that follow the on-line law (default) or from u = 0")
+    parser.add_argument("--out", type=Path, default=None, help="write the plan file (JSON) here")
+    parser.add_argument("--plot", type=Path, default=None,
+                        help="write the figure here (PNG/SVG/PDF): cost against iteration, penalties "
+                             "along the trajectory for the plan and the on-line law")
+    gait = parser.add_argument_group("gait (as for simulate; lengths in metres)")
+    gait.add_argument("--step-height", type=float, default=None,
+                      help="climb-step: step height (default 0.5 l)")
+    gait.add_argument("--strides", type=_positive_int, default=None, help="walk: strides (default 2)")
+    gait.add_argument("--stride", type=float, default=None, help="walk: stride length (default 0.6 l)")
+    gait.add_argument("--clearance", type=float, default=None, help="swing sole clearance (default 0.2 l)")
+    gait.add_argument("--samples-transfer", type=_positive_int, default=None,
+                      help="samples of each CoM transfer phase (default 60)")
+    gait.add_argument("--samples-swing", type=_positive_int, default=None,
+                      help="samples of each swing phase (default 40)")
+    gait.add_argument("--dt", type=float, default=None, help="time between samples [s] (default 0.05)")
+
+
+def add_plan_command(commands: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    """Add ``plan`` to ``redundo``'s sub-commands (its handler: :func:`plan_command`)."""
+    parser = commands.add_parser(
+        "plan", help="the off-line optimal planner: plan a scenario's joint trajectory",
+        description="Run the on-line law on a scenario's feet trajectory, then minimise the sum over "
+                    "the trajectory of V(q) + 1/2 dq^T W dq over the null-space controls (the paper's "
+                    "off-line phase), and compare the plan's cost with the on-line law's. Ctrl-C keeps "
+                    "the best plan so far.")
+    add_plan_arguments(parser)
+    parser.set_defaults(handler=plan_command)
+
+
+def _check_output(path: Path | None, what: str, suffixes: tuple[str, ...] | None = None) -> None:
+    """Refuse an output path before the work, so that no plan is made for nothing."""
+    if path is None:
+        return
+    if path.is_dir():
+        raise InputError(f"{what} {str(path)!r} is a folder; give a file path")
+    if suffixes is not None and path.suffix.lower().lstrip(".") not in suffixes:
+        raise InputError(f"{what} {str(path)!r}: unknown suffix {path.suffix!r}; valid: "
+                         + ", ".join("." + s for s in suffixes))
+    existing = path.parent if str(path.parent) else Path(".")
+    while not existing.exists():
+        existing = existing.parent
+    if not existing.is_dir() or not os.access(existing, os.W_OK):
+        raise InputError(f"{what} {str(path)!r}: cannot write into {str(existing)!r}")
+
+
+def _gait_of(args: argparse.Namespace) -> Any:
+    from ..gait.schedule import GaitParameters
+
+    given = sorted(k for keys in _OPTIONS.values() for k in keys if getattr(args, k, None) is not None)
+    wrong = [k for k in dict.fromkeys(given) if k not in _OPTIONS[args.scenario]]
+    if wrong:
+        raise InputError(", ".join("--" + w.replace("_", "-") for w in wrong) + f" do(es) not apply to "
+                         f"{args.scenario!r}; its options: "
+                         + ", ".join("--" + o.replace("_", "-") for o in _OPTIONS[args.scenario]))
+    fields = {k: getattr(args, k) for k in _GAIT if getattr(args, k, None) is not None}
+    return GaitParameters(**fields)
+
+
+def plan_command(args: argparse.Namespace) -> int:
+    """Run ``redundo plan`` (0 when done, 130 when interrupted; bad input raises a RedundoError)."""
+    from ..plots import FIGURE_SUFFIXES
+    from ..robot import load_robot
+    from .plan import make_plan
+    from .planfile import from_dict, write_plan
+    from .plots import plot_plan
+    from .solvers import SolverParameters
+
+    _check_output(args.out, "--out")
+    _check_output(args.plot, "--plot", FIGURE_SUFFIXES)
+    if args.method == "lbfgs" and args.adjoint != "exact":
+        raise InputError(f"--adjoint {args.adjoint} with --method lbfgs: L-BFGS needs the exact gradient; "
+                         "the paper's adjoint goes with --method gradient")
+    gait = _gait_of(args)
+    robot = load_robot(args.urdf, args.spec)
+    bar = ProgressBar(args.iterations, label=f"plan {args.scenario} ({args.method}, {args.adjoint})")
+    print(f"plan {args.scenario}: running the on-line law on the trajectory ...", file=sys.stderr, flush=True)
+    try:
+        plan = make_plan(robot, args.scenario, gait=gait, strides=args.strides or 2, method=args.method,
+                         adjoint=args.adjoint, init=args.init,
+                         solver=SolverParameters(iterations=args.iterations), progress=bar)
+    except KeyboardInterrupt:
+        bar.close()
+        raise PlanError("interrupted before the optimisation started (while the on-line law ran): "
+                        "no plan yet, nothing written") from None
+    bar.close()
+    result = plan.result
+    figures = plan.summary()
+    print(f"{args.scenario} on {robot.model.name}: {len(plan.setup.trajectory)} samples, "
+          f"{args.method} ({args.adjoint} adjoint), {result.iterations} iterations, "
+          f"{result.forward_passes} forward / {result.backward_passes} backward passes, "
+          f"{result.seconds:.1f} s: {result.status}" + (f" ({result.message})" if result.message else ""))
+    print(f"  cost: plan {figures['cost']:.6f}, on-line law {figures['online_cost']:.6f} "
+          f"({figures['gain']:.4f} lower, {figures['gain_percent']:.2f} %)")
+    print(f"  largest feet error {figures['largest_feet_error']:.3g} m, lowest CoM margin "
+          f"{figures['lowest_com_margin']:.4g} m")
+    document = plan.document()
+    if args.out is not None:
+        write_plan(args.out, document)
+        print(f"wrote {args.out}")
+    if args.plot is not None:
+        plot_plan(from_dict(document, str(args.out or "<plan>")), args.plot)
+        print(f"wrote {args.plot}")
+    if result.status == "interrupted":
+        print("interrupted: " + ("the best plan so far is written" if args.out is not None
+                                 else "no --out given, nothing written"), file=sys.stderr)
+        return INTERRUPTED
+    return 0
+
+
+def track_run(plan_path: str | Path, robot: Robot, scenario: str, options: dict[str, Any], *,
+              solver: str = "qp", steps: int = 2000, parameters: LawParameters | None = None,
+              weight: float = DEFAULT_TRACKING_WEIGHT) -> RunLog:
+    """``redundo simulate SCENARIO --track PLAN``: the on-line law with a cost on the distance
+    to the plan, on the trajectory the plan was made for.
+
+    *options* are the scenario's keyword arguments as the command line builds them
+    (``gait``, ``strides``, ``payload``, ``payload_offset``, ``massless_legs``); they must
+    give the plan's trajectory. For ``disturbance`` the payload appears at the first held
+    sample, as in the scenario. Returns the run log (its header's ``track`` names the plan).
+    """
+    from ..gait.schedule import mean_link_length
+    from ..scenarios.gait_scenarios import Payload, recovery_of
+    from .planfile import read_plan
+    from .setup import scenario_setup
+    from .tracking import track_plan
+
+    if scenario not in PLANNABLE:
+        raise InputError(f"--track applies to the scenarios {list(PLANNABLE)}, not {scenario!r}")
+    if options.get("massless_legs"):
+        raise InputError("--massless-legs does not apply with --track (the plan's CoM has the legs)")
+    plan = read_plan(plan_path)
+    made = plan.header.get("parameters", {}).get("scenario", {})
+    setup = scenario_setup(robot, scenario, gait=options.get("gait"), parameters=parameters,
+                           strides=int(options.get("strides") or 2),
+                           horizon=made.get("horizon") if isinstance(made, dict) else None)
+    header: dict[str, Any] = {}
+    if scenario != "disturbance":
+        return track_plan(robot, plan, setup, weight=weight, solver=solver, final_steps=steps).log
+    assert setup.disturbance is not None
+    l = mean_link_length(robot)
+    offset = options.get("payload_offset") or (1.0 * l, 0.0, 0.0)
+    load = Payload(float(options.get("payload") or 1.0), offset)
+    appear = int(setup.disturbance["hold_sample"])
+    header = {"payload": load.to_dict(), "payload_sample": appear}
+    try:
+        log = track_plan(robot, plan, setup, weight=weight, solver=solver, final_steps=steps,
+                         events={appear: load.attach}, header=header).log
+    finally:
+        load.detach(robot)
+    k_appear = next(s["k"] for s in log.steps if s["i"] == appear)
+    log.header["recovery"] = recovery_of(log, k_appear)
+    return log
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m redundo.planner plan ...``: the ``plan`` command alone."""
+    parser = argparse.ArgumentParser(prog="redundo", description="The off-line optimal planner.")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    add_plan_command(commands)
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args))
+    except RedundoError as exc:
+        print(f"redundo: error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        print(f"redundo: error: {exc}", file=sys.stderr)
+        return 1

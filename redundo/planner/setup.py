@@ -1,0 +1,174 @@
+"""What a plan is made for: a scenario's feet trajectory, terrain and law, and the on-line
+law's run on it.
+
+:func:`scenario_setup` builds the same trajectory, terrain and law parameters as the
+scenarios of :mod:`redundo.scenarios.gait_scenarios` (``climb-step``, ``walk``,
+``disturbance`` without its payload: a plan knows nothing of a disturbance), and
+:func:`run_online` runs the on-line law on it through
+:func:`redundo.scenarios.gait_run.run_trajectory`, as ``redundo simulate`` does, and
+extracts its end-of-sample configurations (the configuration after the last inner
+iteration of each sample; for sample 0, after it settled).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import asdict, dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError, ScenarioError
+from ..gait.schedule import (
+    GaitParameters,
+    climb_step_trajectory,
+    hold_trajectory,
+    mean_link_length,
+    walk_trajectory,
+)
+from ..gait.terrain import Terrain
+from ..gait.trajectory import FeetTrajectory, target_supports, task_of
+from ..law import LawParameters
+from ..objective import Objective
+from ..robot import Robot
+from ..runlog import RunLog
+from ..scenarios.gait_run import Event, gait_objective, run_trajectory
+from ..stance import stance
+from ..state import compute_state
+from ..support import SupportRegion
+from .problem import PlanProblem
+
+__all__ = ["PLANNABLE", "PlanningSetup", "scenario_setup", "OnlineRun", "run_online", "end_of_sample",
+           "truncate", "problem_of"]
+
+PLANNABLE = ("climb-step", "walk", "disturbance")
+
+
+@dataclass(frozen=True, eq=False)
+class PlanningSetup:
+    """One scenario's feet trajectory, terrain, law and what the run log header says of it."""
+
+    scenario: str
+    trajectory: FeetTrajectory
+    terrain: Terrain
+    law: LawParameters
+    """the on-line law's parameters, with the joint velocity bound of one inner step."""
+    iterations: int
+    """the on-line law's inner iterations per sample."""
+    supports: tuple[SupportRegion, ...]
+    """the CoM target region of every sample (:func:`redundo.gait.trajectory.target_supports`)."""
+    options: dict[str, Any] = field(default_factory=dict)
+    """the scenario's own parameters (gait, strides, ...), JSON-ready."""
+    disturbance: dict[str, Any] | None = None
+    """for ``disturbance``: the sample where the hold starts (``hold_sample``), the stance foot
+    and the lift."""
+
+    def targets(self, robot: Robot) -> np.ndarray:
+        """x_0 .. x_N: the feet task vector of every sample."""
+        return np.array([task_of(robot.spec, p) for p in self.trajectory.positions])
+
+    def objective(self, robot: Robot) -> Objective:
+        return gait_objective(robot, self.terrain)
+
+
+def _start(robot: Robot) -> np.ndarray:
+    # the scenarios' start: the feet of the zero-tilt stance (gait_scenarios._start)
+    return np.array(compute_state(robot, stance(robot, tilt=0.0)).feet_position)
+
+
+def _with_dt(parameters: LawParameters, gait: GaitParameters) -> LawParameters:
+    # the scenarios' velocity bound of one inner step (gait_scenarios._law)
+    return parameters if parameters.dt is not None else replace(parameters, dt=gait.dt / gait.iterations)
+
+
+def scenario_setup(robot: Robot, scenario: str, *, gait: GaitParameters | None = None,
+                   parameters: LawParameters | None = None, strides: int = 2,
+                   horizon: int | None = None) -> PlanningSetup:
+    """The trajectory, terrain and law of *scenario* (one of :data:`PLANNABLE`), as the
+    scenario builds them; *horizon* keeps its first horizon + 1 samples."""
+    if scenario not in PLANNABLE:
+        raise ScenarioError(f"scenario {scenario!r} cannot be planned; valid: {list(PLANNABLE)} "
+                            "(step-prep has no trajectory: its target does not move)")
+    gait = gait or GaitParameters()
+    options: dict[str, Any] = {"gait": asdict(gait)}
+    disturbance = None
+    if scenario == "climb-step":
+        trajectory, terrain = climb_step_trajectory(robot, _start(robot), gait)
+        options["step_height"] = terrain.steps[0].height
+        law = parameters or LawParameters()
+    elif scenario == "walk":
+        trajectory, terrain = walk_trajectory(robot, _start(robot), strides, gait)
+        options["strides"] = strides
+        options["stride"] = gait.length("stride", mean_link_length(robot), 0.6)
+        law = parameters or LawParameters()
+    else:
+        # gait_scenarios.disturbance's defaults: stand on the first foot, the other lifted 0.1 l,
+        # 60 held samples; smaller null-space steps while standing still
+        stance_foot = robot.spec.foot_names[0]
+        lift = 0.1 * mean_link_length(robot)
+        trajectory = hold_trajectory(robot, _start(robot), stance_foot, lift, 60, gait)
+        terrain = Terrain.flat()
+        law = parameters or LawParameters(max_null_step=0.005)
+        disturbance = {"hold_sample": trajectory.phase.index("hold"), "stance_foot": stance_foot,
+                       "lift": lift}
+        options.update(disturbance)
+    # the CoM regions of the whole trajectory, cut with it (a transfer's region depends on its length)
+    supports = tuple(target_supports(robot.spec, trajectory))
+    if horizon is not None:
+        trajectory = truncate(trajectory, horizon)
+        supports = supports[:len(trajectory)]
+        options["horizon"] = horizon
+    return PlanningSetup(scenario, trajectory, terrain, _with_dt(law, gait), gait.iterations, supports,
+                         options, disturbance)
+
+
+def truncate(trajectory: FeetTrajectory, horizon: int) -> FeetTrajectory:
+    """The first *horizon* + 1 samples of *trajectory*."""
+    if isinstance(horizon, bool) or not isinstance(horizon, int) or not 1 <= horizon < len(trajectory):
+        raise InputError(f"horizon = {horizon!r}: must be an integer in 1..{len(trajectory) - 1} "
+                         f"(the trajectory has {len(trajectory)} samples)")
+    n = horizon + 1
+    return FeetTrajectory(trajectory.feet, trajectory.t[:n], trajectory.positions[:n],
+                          trajectory.contacts[:n], trajectory.stance[:n], trajectory.phase[:n])
+
+
+@dataclass(frozen=True, eq=False)
+class OnlineRun:
+    """The on-line law's run on a setup's trajectory and its end-of-sample configurations."""
+
+    log: RunLog
+    configurations: np.ndarray
+    """(N + 1, nq): q after the last inner iteration of each sample."""
+
+
+def end_of_sample(log: RunLog, samples: int) -> np.ndarray:
+    """The configuration after the last inner step of each trajectory sample, (samples, nq)."""
+    steps = log.steps
+    out: list[Any] = [None] * samples
+    for k, step in enumerate(steps[:-1]):
+        if step["phase"] != "final" and 0 <= step["i"] < samples:
+            out[step["i"]] = steps[k + 1]["q"]
+    missing = [n for n, q in enumerate(out) if q is None]
+    if missing:
+        raise ScenarioError(f"the on-line run has no end-of-sample configuration for samples {missing[:5]}")
+    return np.array(out, dtype=float)
+
+
+def run_online(robot: Robot, setup: PlanningSetup, *, solver: str = "qp", final_steps: int = 2000,
+               objective_for_sample: Callable[[int], Objective] | None = None,
+               events: Mapping[int, Event] | None = None, header: dict[str, Any] | None = None,
+               check: bool = True) -> OnlineRun:
+    """Run the on-line law on *setup* (optionally tracking a plan, see
+    :mod:`redundo.planner.tracking`) and collect its end-of-sample configurations."""
+    log = run_trajectory(robot, setup.trajectory, setup.terrain, scenario=setup.scenario, solver=solver,
+                         parameters=setup.law, iterations=setup.iterations, final_steps=final_steps,
+                         events=events, check=check, header={**setup.options, **(header or {})},
+                         objective_for_sample=objective_for_sample)
+    return OnlineRun(log, end_of_sample(log, len(setup.trajectory)))
+
+
+def problem_of(robot: Robot, setup: PlanningSetup, q0: np.ndarray, corrections: int = 2,
+               velocity_weight: float = 1e4) -> PlanProblem:
+    """The discrete problem on *setup*'s trajectory from *q0* (see :mod:`redundo.planner.problem`)."""
+    return PlanProblem(robot, setup.objective(robot), setup.targets(robot), setup.supports, q0, setup.law,
+                       corrections, setup.trajectory.t, velocity_weight)
