@@ -14,7 +14,8 @@ machine; absolute figures are for this machine only.
 - pink: Pink's closest configuration (``solve_ik`` + ``integrate``: the feet as hard
   equality rows, a CoM task, a posture task, configuration limits) with daqp and
   proxqp, if ``pin-pink`` is installed (``pip install -e .[bench]``);
-- variants: redundo's step on bipeds with 3 to 8 links per leg.
+- variants: redundo's step on bipeds with 3 to 8 links per leg, and on Solo-12 and TALOS's
+  legs (their step-prep problem), with the cost per degree of freedom.
 
     redundo bench [--quick] [--json bench.json]
     python tools/bench.py [--quick] [--json bench.json]
@@ -53,9 +54,11 @@ def _stats(samples_ns: list[int]) -> dict[str, float]:
 
 
 def _problem(robot: Robot) -> tuple[np.ndarray, Target]:
+    """step-prep's problem: from the stance, the CoM onto the feet left when the last lifts."""
     q0 = stance(robot)
     state = compute_state(robot, q0)
-    support = support_from_feet(robot.spec, state.feet_position, [robot.spec.foot_names[0]])
+    support = support_from_feet(robot.spec, state.feet_position, list(robot.spec.foot_names[:-1]),
+                                rotations=state.feet_rotation)
     return q0, Target(state.task.copy(), support)
 
 
@@ -178,7 +181,8 @@ def _versions() -> dict[str, str]:
 
 
 def run(quick: bool = False, steps: int | None = None, repeats: int | None = None,
-        links: tuple[int, ...] = (3, 4, 5, 6, 7, 8)) -> dict[str, Any]:
+        links: tuple[int, ...] = (3, 4, 5, 6, 7, 8),
+        three_d: tuple[str, ...] = ("solo12", "talos_legs")) -> dict[str, Any]:
     """Every figure of the benchmark, measured in this process, and their ratios."""
     steps = steps or (60 if quick else 200)
     repeats = repeats or (3 if quick else 10)
@@ -199,6 +203,15 @@ def run(quick: bool = False, steps: int | None = None, repeats: int | None = Non
                 write_biped(BipedParameters(links_per_leg=n), tmp, f"l{n}")[0])
             variants[str(n)] = {"nv": r.nv, **bench_redundo(r, "qp", steps, max(1, repeats // 2))}
     result["variants"] = variants
+    robots3d = {}
+    urdf_dir = Path(__file__).resolve().parent.parent / "urdf"
+    for name in three_d:
+        r = load_robot(spec=urdf_dir / f"{name}.toml")
+        robots3d[name] = {"nv": r.nv, **bench_redundo(r, "qp", steps, max(1, repeats // 2))}
+    result["robots3d"] = robots3d
+    per_dof = {f"biped_{n}": v["median_us"] / v["nv"] for n, v in variants.items()}
+    per_dof.update({name: v["median_us"] / v["nv"] for name, v in robots3d.items()})
+    result["cost_per_dof_us"] = per_dof
     floor = result["floor"]["floor"]["median_us"]
     ours = result["redundo_qp"]["median_us"]
     ratios = {"redundo_qp_over_floor": ours / floor,
@@ -232,6 +245,10 @@ def table(result: dict[str, Any]) -> str:
              row("Pink solve_ik + integrate, proxqp", result["pink"]["proxqp"]),
              "links per leg (nv): " + ", ".join(f"{n} ({v['nv']}): {v['median_us']:.1f} µs"
                                                  for n, v in result["variants"].items()),
+             "3D robots (nv): " + ", ".join(f"{n} ({v['nv']}): {v['median_us']:.1f} µs"
+                                            for n, v in result["robots3d"].items()),
+             "cost per degree of freedom: " + ", ".join(f"{n} {v:.1f} µs"
+                                                       for n, v in result["cost_per_dof_us"].items()),
              "ratios: " + ", ".join(f"{k} = {v:.2f}" for k, v in result["ratios"].items())]
     return "\n".join(lines)
 

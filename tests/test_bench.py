@@ -9,13 +9,14 @@ from redundo.cli import main
 
 
 def test_benchmark_runs_and_reports_every_figure():
-    result = run(steps=3, repeats=1, links=(3, 4))
+    result = run(steps=3, repeats=1, links=(3, 4), three_d=("solo12",))
     for key in ("floor", "redundo_qp", "redundo_qp_proxsuite", "redundo_law", "pink", "variants", "ratios",
                 "machine", "versions"):
         assert key in result, key
     assert result["floor"]["floor"]["n"] == 3 * 1
     assert result["redundo_qp"]["n"] == 3
     assert set(result["variants"]) == {"3", "4"} and result["variants"]["4"]["nv"] == 11
+    assert result["robots3d"]["solo12"]["nv"] == 18 and "solo12" in result["cost_per_dof_us"]
     ratios = result["ratios"]
     assert ratios["redundo_qp_over_floor"] == result["redundo_qp"]["median_us"] / result["floor"]["floor"][
         "median_us"]
