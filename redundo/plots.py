@@ -57,7 +57,8 @@ def _draw_posture(ax: Any, robot: Robot, step: dict[str, Any], title: str,
     target = np.asarray(step["feet_target"])
     per_foot = len(target) // len(robot.feet_frames)
     for k, foot in enumerate(robot.spec.feet):
-        x, z = target[k * per_foot], target[k * per_foot + 1]
+        # planar task rows are (x, z[, pitch]); 3D ones (x, y, z[, angles])
+        x, z = target[k * per_foot], target[k * per_foot + (1 if robot.planar else 2)]
         half = foot.sole.length / 2
         ax.plot([x - half, x + half], [z, z], color="k", lw=4, solid_capstyle="butt")
     support = step["support"]

@@ -100,6 +100,8 @@ def gait_lines(log: RunLog) -> list[str]:
                      f"margin {r['lowest_margin']:.4g} m, "
                      + (f"recovered in {r['recovery_steps']} inner steps" if r["recovery_steps"] is not None
                         else "NOT recovered"))
+    if isinstance(h.get("advance"), (int, float)):
+        lines.append(f"chassis advance {h['advance']:.4f} m")
     if h.get("scenario") == "walk":
         start = next(s for s in log.steps if s["i"] == 1)["q"][0]
         p = h["parameters"]

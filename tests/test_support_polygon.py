@@ -260,7 +260,9 @@ def test_polygon_constraint_jacobian_matches_finite_differences(request, robot_n
 def test_shrinking_polygon_holds_its_target_and_lies_in_its_hull(points, weights, w, p):
     """(1 - w) A + w B with B inside A: holds B, lies in A, and shrinks as w grows."""
     a = Polygon(points)
-    assume(not a.degenerate)
+    # Well-conditioned hulls only: a sliver (area ~1e-9) is at the degeneracy threshold, where
+    # the shrunk region may itself be classified as a segment (margin = -distance, never > 0).
+    assume(not a.degenerate and a.area > 1e-4)
     mix = weights[:, :len(a.points)] + 1e-3
     b = Polygon((mix / mix.sum(axis=1, keepdims=True)) @ a.points)  # convex combinations: inside A
     w0, w1 = sorted(w)
