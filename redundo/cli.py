@@ -20,27 +20,17 @@ done (bad URDF, spec or input: the message says which value and what is valid),
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from . import __version__
+from .arguments import check_output, positive_int
 from .errors import InputError, RedundoError
 from .law import SOLVERS, LawParameters
 
 __all__ = ["main", "build_parser"]
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value} must be >= 1")
-    return value
 
 
 def _vector3(text: str) -> tuple[float, float, float]:
@@ -127,13 +117,13 @@ def build_parser() -> argparse.ArgumentParser:
                      help="robot spec TOML (default: the .toml beside the URDF)")
     sim.add_argument("--solver", choices=SOLVERS, default="qp",
                      help="qp: ProxSuite QP with hard bounds; law: closed form of eq. 14 (default qp)")
-    sim.add_argument("--steps", type=_positive_int, default=2000,
+    sim.add_argument("--steps", type=positive_int, default=2000,
                      help="largest number of inner steps (default 2000); the run stops earlier "
                           "when stationary")
     sim.add_argument("--zeta", type=float, default=None,
                      help=f"largest step gain zeta (default {LawParameters.zeta})")
     sim.add_argument("--out", type=Path, default=None, help="write the run log (JSON) here")
-    sim.add_argument("--every", type=_positive_int, default=1,
+    sim.add_argument("--every", type=positive_int, default=1,
                      help="keep one step in N in the run log (the last is always kept)")
     sim.add_argument("--plot", type=Path, default=None, help="write the figure here (PNG/SVG/PDF)")
     sim.add_argument("--html", type=Path, default=None,
@@ -155,17 +145,17 @@ def build_parser() -> argparse.ArgumentParser:
                       help="climb-step: height of the step [m] (default 0.5 l); with --feet: a step "
                            "of this height at --step-x")
     gait.add_argument("--step-x", type=float, default=None, help="with --feet: x of a step's edge [m]")
-    gait.add_argument("--strides", type=_positive_int, default=None, help="walk: strides (default 2)")
-    gait.add_argument("--cycles", type=_positive_int, default=None,
+    gait.add_argument("--strides", type=positive_int, default=None, help="walk: strides (default 2)")
+    gait.add_argument("--cycles", type=positive_int, default=None,
                       help="crawl: cycles of the wave gait, each foot one stride forward (default 2)")
     gait.add_argument("--stride", type=float, default=None, help="walk: stride length [m] (default 0.6 l)")
     gait.add_argument("--clearance", type=float, default=None,
                       help="swing sole clearance over the terrain [m] (default 0.2 l)")
-    gait.add_argument("--iterations", type=_positive_int, default=None,
+    gait.add_argument("--iterations", type=positive_int, default=None,
                       help="inner iterations per trajectory sample (default 10)")
-    gait.add_argument("--samples-transfer", type=_positive_int, default=None,
+    gait.add_argument("--samples-transfer", type=positive_int, default=None,
                       help="samples of each CoM transfer phase (default 60)")
-    gait.add_argument("--samples-swing", type=_positive_int, default=None,
+    gait.add_argument("--samples-swing", type=positive_int, default=None,
                       help="samples of each swing phase (default 40)")
     gait.add_argument("--dt", type=float, default=None, help="time between samples [s] (default 0.05)")
     gait.add_argument("--payload", type=float, default=None,
@@ -204,23 +194,6 @@ def _bench(args: argparse.Namespace) -> int:
     from .bench import command
 
     return command(args)
-
-
-def check_output(path: Path | None, what: str, suffixes: tuple[str, ...] | None = None) -> None:
-    """Refuse an output path before the run, so that no run is done for nothing."""
-    if path is None:
-        return
-    if path.is_dir():
-        raise InputError(f"{what} {str(path)!r} is a folder; give a file path")
-    if suffixes is not None and path.suffix.lower().lstrip(".") not in suffixes:
-        raise InputError(f"{what} {str(path)!r}: unknown suffix {path.suffix!r}; valid: "
-                         + ", ".join("." + s for s in suffixes))
-    parent = path.parent if str(path.parent) else Path(".")
-    existing = parent
-    while not existing.exists():
-        existing = existing.parent
-    if not existing.is_dir() or not os.access(existing, os.W_OK):
-        raise InputError(f"{what} {str(path)!r}: cannot write into {str(existing)!r}")
 
 
 def _simulate(args: argparse.Namespace) -> int:

@@ -20,12 +20,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
 import time
 from pathlib import Path
 from typing import Any, TextIO
 
+from ..arguments import check_output, positive_int
 from ..errors import InputError, RedundoError
 from ..law import LawParameters
 from ..robot import Robot
@@ -47,16 +47,6 @@ _OPTIONS = {
     "walk": ("strides", "stride", "clearance", "samples_transfer", "samples_swing", "dt"),
     "disturbance": ("samples_transfer", "dt"),
 }
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value} must be >= 1")
-    return value
 
 
 class ProgressBar:
@@ -101,7 +91,7 @@ def add_plan_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--adjoint", choices=sorted(ADJOINTS), default="exact",
                         help="exact: the discrete adjoint of the problem as implemented; paper: eq. 6, "
                              "which neglects how J^R and N depend on q (gradient method only)")
-    parser.add_argument("--iterations", type=_positive_int, default=200,
+    parser.add_argument("--iterations", type=positive_int, default=200,
                         help="largest number of iterations of the optimiser (default 200)")
     parser.add_argument("--init", choices=INITS, default="online",
                         help="start from the controls that follow the on-line law (default) or from u = 0")
@@ -112,12 +102,12 @@ def add_plan_arguments(parser: argparse.ArgumentParser) -> None:
     gait = parser.add_argument_group("gait (as for simulate; lengths in metres)")
     gait.add_argument("--step-height", type=float, default=None,
                       help="climb-step: step height (default 0.5 l)")
-    gait.add_argument("--strides", type=_positive_int, default=None, help="walk: strides (default 2)")
+    gait.add_argument("--strides", type=positive_int, default=None, help="walk: strides (default 2)")
     gait.add_argument("--stride", type=float, default=None, help="walk: stride length (default 0.6 l)")
     gait.add_argument("--clearance", type=float, default=None, help="swing sole clearance (default 0.2 l)")
-    gait.add_argument("--samples-transfer", type=_positive_int, default=None,
+    gait.add_argument("--samples-transfer", type=positive_int, default=None,
                       help="samples of each CoM transfer phase (default 60)")
-    gait.add_argument("--samples-swing", type=_positive_int, default=None,
+    gait.add_argument("--samples-swing", type=positive_int, default=None,
                       help="samples of each swing phase (default 40)")
     gait.add_argument("--dt", type=float, default=None, help="time between samples [s] (default 0.05)")
 
@@ -132,22 +122,6 @@ def add_plan_command(commands: argparse._SubParsersAction) -> None:  # type: ign
                     "the best plan so far.")
     add_plan_arguments(parser)
     parser.set_defaults(handler=plan_command)
-
-
-def _check_output(path: Path | None, what: str, suffixes: tuple[str, ...] | None = None) -> None:
-    """Refuse an output path before the work, so that no plan is made for nothing."""
-    if path is None:
-        return
-    if path.is_dir():
-        raise InputError(f"{what} {str(path)!r} is a folder; give a file path")
-    if suffixes is not None and path.suffix.lower().lstrip(".") not in suffixes:
-        raise InputError(f"{what} {str(path)!r}: unknown suffix {path.suffix!r}; valid: "
-                         + ", ".join("." + s for s in suffixes))
-    existing = path.parent if str(path.parent) else Path(".")
-    while not existing.exists():
-        existing = existing.parent
-    if not existing.is_dir() or not os.access(existing, os.W_OK):
-        raise InputError(f"{what} {str(path)!r}: cannot write into {str(existing)!r}")
 
 
 def _gait_of(args: argparse.Namespace) -> Any:
@@ -172,8 +146,8 @@ def plan_command(args: argparse.Namespace) -> int:
     from .plots import plot_plan
     from .solvers import SolverParameters
 
-    _check_output(args.out, "--out")
-    _check_output(args.plot, "--plot", FIGURE_SUFFIXES)
+    check_output(args.out, "--out")
+    check_output(args.plot, "--plot", FIGURE_SUFFIXES)
     if args.method == "lbfgs" and args.adjoint != "exact":
         raise InputError(f"--adjoint {args.adjoint} with --method lbfgs: L-BFGS needs the exact gradient; "
                          "the paper's adjoint goes with --method gradient")

@@ -21,19 +21,10 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
+from ..arguments import positive_int
 from .errors import SweepError
 
 __all__ = ["add_sweep_command", "sweep_command"]
-
-
-def _jobs(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not an integer") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"{value} must be >= 1")
-    return value
 
 
 def _seconds(text: str) -> float:
@@ -65,7 +56,7 @@ def add_sweep_command(commands: Any) -> argparse.ArgumentParser:
     parser.add_argument("--out", type=Path, default=None,
                         help="table to write, .csv or .parquet (default: <grid stem>.csv here)")
     where = parser.add_mutually_exclusive_group()
-    where.add_argument("--jobs", type=_jobs, default=None,
+    where.add_argument("--jobs", type=positive_int, default=None,
                        help="local worker processes (default: every core)")
     where.add_argument("--dask", metavar="ADDRESS", default=None,
                        help="run on the Dask cluster whose scheduler is at ADDRESS (tcp://host:8786)")
