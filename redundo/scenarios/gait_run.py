@@ -171,7 +171,13 @@ def run_trajectory(robot: Robot, trajectory: FeetTrajectory, terrain: Terrain, *
     penalty = None
     k = 0
     steps = log.steps
+    support = None
     for n, sample in enumerate(samples):
+        if sample.target.support != support:
+            # V and its gradient depend on the CoM region: the last step's next_penalty was
+            # evaluated with the previous sample's (the line search must compare like with like).
+            penalty = None
+            support = sample.target.support
         if n in events:
             events[n](robot)
             penalty = None  # the model changed: V must be evaluated again
