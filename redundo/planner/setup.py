@@ -13,7 +13,7 @@ iteration of each sample; for sample 0, after it settled).
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import asdict, dataclass, field, replace
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -33,8 +33,13 @@ from ..objective import Objective
 from ..robot import Robot
 from ..runlog import RunLog
 from ..scenarios.gait_run import Event, gait_objective, run_trajectory
-from ..stance import stance
-from ..state import compute_state
+from ..scenarios.gait_scenarios import (
+    HOLD_SAMPLES,
+    disturbance_law,
+    disturbance_lift,
+    start_feet,
+    with_velocity_bound,
+)
 from ..support import SupportRegion
 from .problem import PlanProblem
 
@@ -71,16 +76,6 @@ class PlanningSetup:
         return gait_objective(robot, self.terrain)
 
 
-def _start(robot: Robot) -> np.ndarray:
-    # the scenarios' start: the feet of the zero-tilt stance (gait_scenarios._start)
-    return np.array(compute_state(robot, stance(robot, tilt=0.0)).feet_position)
-
-
-def _with_dt(parameters: LawParameters, gait: GaitParameters) -> LawParameters:
-    # the scenarios' velocity bound of one inner step (gait_scenarios._law)
-    return parameters if parameters.dt is not None else replace(parameters, dt=gait.dt / gait.iterations)
-
-
 def scenario_setup(robot: Robot, scenario: str, *, gait: GaitParameters | None = None,
                    parameters: LawParameters | None = None, strides: int = 2,
                    horizon: int | None = None) -> PlanningSetup:
@@ -93,22 +88,21 @@ def scenario_setup(robot: Robot, scenario: str, *, gait: GaitParameters | None =
     options: dict[str, Any] = {"gait": asdict(gait)}
     disturbance = None
     if scenario == "climb-step":
-        trajectory, terrain = climb_step_trajectory(robot, _start(robot), gait)
+        trajectory, terrain = climb_step_trajectory(robot, start_feet(robot), gait)
         options["step_height"] = terrain.steps[0].height
         law = parameters or LawParameters()
     elif scenario == "walk":
-        trajectory, terrain = walk_trajectory(robot, _start(robot), strides, gait)
+        trajectory, terrain = walk_trajectory(robot, start_feet(robot), strides, gait)
         options["strides"] = strides
         options["stride"] = gait.length("stride", mean_link_length(robot), 0.6)
         law = parameters or LawParameters()
     else:
-        # gait_scenarios.disturbance's defaults: stand on the first foot, the other lifted 0.1 l,
-        # 60 held samples; smaller null-space steps while standing still
+        # gait_scenarios.disturbance's defaults: stand on the first foot, the others lifted
         stance_foot = robot.spec.foot_names[0]
-        lift = 0.1 * mean_link_length(robot)
-        trajectory = hold_trajectory(robot, _start(robot), stance_foot, lift, 60, gait)
+        lift = disturbance_lift(robot)
+        trajectory = hold_trajectory(robot, start_feet(robot), stance_foot, lift, HOLD_SAMPLES, gait)
         terrain = Terrain.flat()
-        law = parameters or LawParameters(max_null_step=0.005)
+        law = parameters or disturbance_law()
         disturbance = {"hold_sample": trajectory.phase.index("hold"), "stance_foot": stance_foot,
                        "lift": lift}
         options.update(disturbance)
@@ -118,7 +112,8 @@ def scenario_setup(robot: Robot, scenario: str, *, gait: GaitParameters | None =
         trajectory = truncate(trajectory, horizon)
         supports = supports[:len(trajectory)]
         options["horizon"] = horizon
-    return PlanningSetup(scenario, trajectory, terrain, _with_dt(law, gait), gait.iterations, supports,
+    return PlanningSetup(scenario, trajectory, terrain, with_velocity_bound(law, gait), gait.iterations,
+                         supports,
                          options, disturbance)
 
 

@@ -12,17 +12,14 @@ end of the first sample to the end of the run.
 
 from __future__ import annotations
 
-from dataclasses import asdict, replace
-
-import numpy as np
+from dataclasses import asdict
 
 from ..gait.schedule import GaitParameters, crawl_order, crawl_trajectory, mean_link_length
 from ..law import LawParameters
 from ..robot import Robot
 from ..runlog import RunLog
-from ..stance import stance
-from ..state import compute_state
 from .gait_run import run_trajectory
+from .gait_scenarios import start_feet, with_velocity_bound
 
 __all__ = ["crawl", "chassis_advance"]
 
@@ -40,12 +37,10 @@ def crawl(robot: Robot, *, solver: str = "qp", steps: int = 2000, parameters: La
     """Crawl *cycles* cycles on flat ground, each foot ``gait.stride`` (default 0.6 l) forward
     per cycle, in *order* (default: hind left, front left, hind right, front right)."""
     gait = gait or GaitParameters()
-    start = np.array(compute_state(robot, stance(robot, tilt=0.0)).feet_position)
+    start = start_feet(robot)
     order = crawl_order(robot, start) if order is None else tuple(order)
     trajectory, terrain = crawl_trajectory(robot, start, cycles, gait, order)
-    parameters = parameters or LawParameters()
-    if parameters.dt is None:  # the joints' velocity bounds over one inner step
-        parameters = replace(parameters, dt=gait.dt / gait.iterations)
+    parameters = with_velocity_bound(parameters, gait)
     stride = gait.length("stride", mean_link_length(robot), 0.6)
     log = run_trajectory(robot, trajectory, terrain, scenario="crawl", solver=solver, parameters=parameters,
                          iterations=gait.iterations, final_steps=steps, massless_legs=massless_legs,

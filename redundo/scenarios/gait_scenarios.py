@@ -32,14 +32,20 @@ from ..stance import stance
 from ..state import compute_state
 from .gait_run import run_trajectory
 
-__all__ = ["climb_step", "walk", "disturbance", "feet_file", "Payload", "recovery_of"]
+__all__ = ["climb_step", "walk", "disturbance", "feet_file", "Payload", "recovery_of", "start_feet",
+           "with_velocity_bound", "disturbance_law", "disturbance_lift", "HOLD_SAMPLES"]
 
 
-def _start(robot: Robot, ground: float = 0.0) -> np.ndarray:
+HOLD_SAMPLES = 60
+"""disturbance: samples held on the stance foot once the other feet are lifted."""
+
+
+def start_feet(robot: Robot, ground: float = 0.0) -> np.ndarray:
+    """Where every gait starts: the feet (nfeet, 3) of the zero-tilt stance."""
     return np.array(compute_state(robot, stance(robot, tilt=0.0, ground=ground)).feet_position)
 
 
-def _law(parameters: LawParameters | None, gait: GaitParameters) -> LawParameters:
+def with_velocity_bound(parameters: LawParameters | None, gait: GaitParameters) -> LawParameters:
     """The law's parameters with the joint velocity bound of one inner step (dt / iterations)."""
     from dataclasses import replace
 
@@ -49,14 +55,25 @@ def _law(parameters: LawParameters | None, gait: GaitParameters) -> LawParameter
     return parameters
 
 
+def disturbance_law() -> LawParameters:
+    """Standing still, the recovery can take smaller null-space steps, whose second-order drift
+    of the feet (~ step^2) stays well inside the 1e-4 m the feet are held to."""
+    return LawParameters(max_null_step=0.005)
+
+
+def disturbance_lift(robot: Robot) -> float:
+    """disturbance: how high the feet other than the stance foot are lifted (0.1 l) [m]."""
+    return 0.1 * mean_link_length(robot)
+
+
 def climb_step(robot: Robot, *, solver: str = "qp", steps: int = 2000,
                parameters: LawParameters | None = None, gait: GaitParameters | None = None,
                massless_legs: bool = False) -> RunLog:
     """Climb a step of ``gait.step_height`` (default 0.5 l) placed ahead of the front foot."""
     gait = gait or GaitParameters()
-    trajectory, terrain = climb_step_trajectory(robot, _start(robot), gait)
+    trajectory, terrain = climb_step_trajectory(robot, start_feet(robot), gait)
     log = run_trajectory(robot, trajectory, terrain, scenario="climb-step", solver=solver,
-                         parameters=_law(parameters, gait), iterations=gait.iterations,
+                         parameters=with_velocity_bound(parameters, gait), iterations=gait.iterations,
                          final_steps=steps, massless_legs=massless_legs,
                          header={"gait": asdict(gait), "step_height": terrain.steps[0].height},
                          check=not massless_legs)
@@ -67,10 +84,10 @@ def walk(robot: Robot, *, solver: str = "qp", steps: int = 2000, parameters: Law
          gait: GaitParameters | None = None, strides: int = 2, massless_legs: bool = False) -> RunLog:
     """Walk *strides* strides of ``gait.stride`` (default 0.6 l) on flat ground."""
     gait = gait or GaitParameters()
-    trajectory, terrain = walk_trajectory(robot, _start(robot), strides, gait)
+    trajectory, terrain = walk_trajectory(robot, start_feet(robot), strides, gait)
     stride = gait.length("stride", mean_link_length(robot), 0.6)
     return run_trajectory(robot, trajectory, terrain, scenario="walk", solver=solver,
-                          parameters=_law(parameters, gait), iterations=gait.iterations,
+                          parameters=with_velocity_bound(parameters, gait), iterations=gait.iterations,
                           final_steps=steps, massless_legs=massless_legs,
                           header={"gait": asdict(gait), "strides": strides, "stride": stride},
                           check=not massless_legs)
@@ -130,7 +147,7 @@ def recovery_of(log: RunLog, k_appear: int) -> dict[str, Any]:
 def disturbance(robot: Robot, *, solver: str = "qp", steps: int = 2000,
                 parameters: LawParameters | None = None, gait: GaitParameters | None = None,
                 payload: float = 1.0, payload_offset: tuple[float, float, float] | None = None,
-                hold_samples: int = 60, stance_foot: str | None = None, lift: float | None = None,
+                hold_samples: int = HOLD_SAMPLES, stance_foot: str | None = None, lift: float | None = None,
                 remove_after: int | None = None) -> RunLog:
     """Stand on *stance_foot* (default the spec's first foot), the other feet lifted by *lift*
     (default 0.1 l); a payload of *payload* kg appears at *payload_offset* on the chassis
@@ -138,15 +155,13 @@ def disturbance(robot: Robot, *, solver: str = "qp", steps: int = 2000,
     later if given."""
     gait = gait or GaitParameters()
     if parameters is None:
-        # Standing still, the recovery can take smaller null-space steps, whose second-order
-        # drift of the feet (~ step^2) stays well inside the 1e-4 m the feet are held to.
-        parameters = LawParameters(max_null_step=0.005)
+        parameters = disturbance_law()
     l = mean_link_length(robot)
     stance_foot = stance_foot or robot.spec.foot_names[0]
     offset = payload_offset if payload_offset is not None else (1.0 * l, 0.0, 0.0)
     load = Payload(payload, offset)
-    trajectory = hold_trajectory(robot, _start(robot), stance_foot, 0.1 * l if lift is None else lift,
-                                 hold_samples, gait)
+    trajectory = hold_trajectory(robot, start_feet(robot), stance_foot,
+                                 disturbance_lift(robot) if lift is None else lift, hold_samples, gait)
     appear = trajectory.phase.index("hold")
     events = {appear: load.attach}
     if remove_after is not None:
@@ -155,7 +170,7 @@ def disturbance(robot: Robot, *, solver: str = "qp", steps: int = 2000,
         events[appear + remove_after] = load.detach
     try:
         log = run_trajectory(robot, trajectory, Terrain.flat(), scenario="disturbance", solver=solver,
-                             parameters=_law(parameters, gait), iterations=gait.iterations,
+                             parameters=with_velocity_bound(parameters, gait), iterations=gait.iterations,
                              final_steps=steps, events=events,
                              header={"gait": asdict(gait), "payload": load.to_dict(),
                                      "payload_sample": appear, "stance_foot": stance_foot,
@@ -177,5 +192,5 @@ def feet_file(robot: Robot, *, path: str | Path, solver: str = "qp", steps: int 
     dt = float(trajectory.t[1] - trajectory.t[0]) if len(trajectory) > 1 else 1.0
     gait = GaitParameters(iterations=iterations, dt=dt)
     return run_trajectory(robot, trajectory, terrain, scenario="feet", solver=solver,
-                          parameters=_law(parameters, gait), iterations=iterations, final_steps=steps,
-                          header={"feet_file": str(path)})
+                          parameters=with_velocity_bound(parameters, gait), iterations=iterations,
+                          final_steps=steps, header={"feet_file": str(path)})
