@@ -51,7 +51,7 @@ from .state import KinematicState, compute_state
 from .support import SupportRegion
 
 __all__ = ["StepStatus", "LawParameters", "Target", "StepResult", "Analysis", "RedundancyLaw",
-           "SOLVERS"]
+           "BoundedQP", "SOLVERS"]
 
 SOLVERS = ("qp", "law")
 
@@ -289,6 +289,60 @@ class _ProxQP:
         return None, str(status).rsplit(".", 1)[-1]
 
 
+class BoundedQP:
+    """The step's QP with its hard box, through ProxSuite (used by both RedundancyLaw and
+    :class:`redundo.controller.Controller`, after their bound-free shortcut).
+
+    min 1/2 dq^T W dq + (zeta g)^T dq s.t. J dq = e, lb <= dq <= ub; if that is infeasible
+    (or J is near singular: *damping* = mu^2 > 0), the damped problem with the same box,
+    min 1/2 dq^T (W + J^T J / mu^2) dq + (zeta g - J^T e / mu^2)^T dq.
+    """
+
+    def __init__(self, weights: np.ndarray, m: int, parameters: LawParameters):
+        self._W = np.diag(weights)
+        self._default_damping = parameters.damping ** 2
+        self._eps_abs = parameters.eps_abs
+        self._eq = _ProxQP(len(weights), m, parameters.eps_abs)
+        self._damped = _ProxQP(len(weights), 0, parameters.eps_abs)
+
+    def solve(self, J: np.ndarray, e: np.ndarray, linear: np.ndarray, lb: np.ndarray, ub: np.ndarray,
+              damping: float, q: np.ndarray, recorder: Callable[[dict[str, Any]], None] | None = None
+              ) -> tuple[np.ndarray | None, StepStatus]:
+        """dq and its status (None, ``solver_failed`` if no solver answer is usable);
+        *recorder*, if given, receives every problem handed to ProxSuite."""
+        W = self._W
+        status = StepStatus.OK
+        x: np.ndarray | None = None
+        if damping == 0:
+            self._record(recorder, q, W, linear, J, e, lb, ub)
+            x, _ = self._eq.solve(W, linear, J, e, lb, ub)
+        if x is None:
+            mu2 = damping if damping > 0 else self._default_damping
+            H = W + J.T @ J / mu2
+            damped_linear = linear - J.T @ e / mu2
+            status = StepStatus.DAMPED
+            self._record(recorder, q, H, damped_linear, None, None, lb, ub)
+            x, _ = self._damped.solve(H, damped_linear, None, None, lb, ub)
+            if x is None:
+                return None, StepStatus.SOLVER_FAILED
+        # ProxSuite meets the box to its tolerance; a hard bound is a promise: project onto it.
+        x = np.clip(x, lb, ub)
+        # Active: within the solver's reach of a bound (ProxSuite stops within its tolerance).
+        tol = 1e-7 * max(1.0, float(np.max(np.abs(x))))
+        active = np.any(np.isfinite(lb) & (x - lb <= tol)) or np.any(np.isfinite(ub) & (ub - x <= tol))
+        if active and status is StepStatus.OK:
+            status = StepStatus.BOUND_ACTIVE
+        return x, status
+
+    def _record(self, recorder: Callable[[dict[str, Any]], None] | None, q: np.ndarray, H: np.ndarray,
+                g: np.ndarray, A: np.ndarray | None, b: np.ndarray | None, lb: np.ndarray,
+                ub: np.ndarray) -> None:
+        if recorder is not None:
+            recorder({"q": q.copy(), "H": H.copy(), "g": g.copy(),
+                      "A": None if A is None else A.copy(), "b": None if b is None else b.copy(),
+                      "lb": lb.copy(), "ub": ub.copy(), "eps_abs": self._eps_abs})
+
+
 class RedundancyLaw:
     """The on-line law for one robot and objective, with either solver.
 
@@ -306,15 +360,13 @@ class RedundancyLaw:
         self.parameters = parameters or LawParameters()
         self.solver = solver
         self.weights = self.parameters.weight_vector(robot.nv)
-        self._W = np.diag(self.weights)
         self._winv = 1.0 / self.weights
         m, n = robot.task_size, robot.nv
         if m > n:
             raise InputError(f"the feet task has {m} rows for nv = {n}: no redundancy left")
         self.qp_recorder: Callable[[dict[str, Any]], None] | None = None
         """If set, called with every QP handed to ProxSuite (the benchmark's replay)."""
-        self._qp_eq = _ProxQP(n, m, self.parameters.eps_abs)
-        self._qp_damped = _ProxQP(n, 0, self.parameters.eps_abs)
+        self._qp = BoundedQP(self.weights, m, self.parameters)
 
     # ------------------------------------------------------------------ shared
     def analyse(self, state: KinematicState, target: Target, penalty: PenaltyValue) -> Analysis:
@@ -399,45 +451,14 @@ class RedundancyLaw:
     def solve_qp(self, analysis: Analysis, zeta: float,
                  q: np.ndarray) -> tuple[np.ndarray | None, StepStatus]:
         """The QP of one step with ProxSuite; None if no solver answer is usable."""
-        J, e, g = analysis.jacobian, analysis.error, analysis.gradient
         lb, ub = self._bounds(q)
-        status = StepStatus.OK
-        x: np.ndarray | None = None
-        shortcut = self.parameters.qp_shortcut
         # The bound-free minimiser of either problem is the analysis' task step plus zeta
         # times its null direction (the KKT solution, by the Schur complement on M).
         free = analysis.task_step + zeta * analysis.null_direction
-        if analysis.damping == 0:
-            if shortcut and np.all(free > lb) and np.all(free < ub):
-                return free, StepStatus.OK
-            self._record(q, self._W, zeta * g, J, e, lb, ub)
-            x, _ = self._qp_eq.solve(self._W, zeta * g, J, e, lb, ub)
-        if x is None:
-            mu2 = analysis.damping if analysis.damping > 0 else self.parameters.damping ** 2
-            H = self._W + J.T @ J / mu2
-            linear = zeta * g - J.T @ e / mu2
-            status = StepStatus.DAMPED
-            if shortcut and analysis.damping > 0 and np.all(free > lb) and np.all(free < ub):
-                return free, status
-            self._record(q, H, linear, None, None, lb, ub)
-            x, _ = self._qp_damped.solve(H, linear, None, None, lb, ub)
-            if x is None:
-                return None, StepStatus.SOLVER_FAILED
-        # ProxSuite meets the box to its tolerance; a hard bound is a promise: project onto it.
-        x = np.clip(x, lb, ub)
-        # Active: within the solver's reach of a bound (ProxSuite stops within its tolerance).
-        tol = 1e-7 * max(1.0, float(np.max(np.abs(x))))
-        active = np.any(np.isfinite(lb) & (x - lb <= tol)) or np.any(np.isfinite(ub) & (ub - x <= tol))
-        if active and status is StepStatus.OK:
-            status = StepStatus.BOUND_ACTIVE
-        return x, status
-
-    def _record(self, q: np.ndarray, H: np.ndarray, g: np.ndarray, A: np.ndarray | None,
-                b: np.ndarray | None, lb: np.ndarray, ub: np.ndarray) -> None:
-        if self.qp_recorder is not None:
-            self.qp_recorder({"q": q.copy(), "H": H.copy(), "g": g.copy(),
-                              "A": None if A is None else A.copy(), "b": None if b is None else b.copy(),
-                              "lb": lb.copy(), "ub": ub.copy(), "eps_abs": self.parameters.eps_abs})
+        if self.parameters.qp_shortcut and np.all(free > lb) and np.all(free < ub):
+            return free, StepStatus.OK if analysis.damping == 0 else StepStatus.DAMPED
+        return self._qp.solve(analysis.jacobian, analysis.error, zeta * analysis.gradient, lb, ub,
+                              analysis.damping, q, self.qp_recorder)
 
     def solve(self, analysis: Analysis, zeta: float,
               q: np.ndarray) -> tuple[np.ndarray | None, StepStatus]:

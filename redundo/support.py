@@ -236,6 +236,11 @@ class Polygon(SupportRegion):
         """h_i of every edge of :attr:`vertices` [m]: each inequality's normalisation."""
         return self._half
 
+    def halfspaces(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(normals (n, 2), offsets (n,), half-widths (n,)) of :attr:`vertices`: the CoM
+        inequalities are s_i = -(normals_i . p - offsets_i) / half_i (read-only arrays)."""
+        return self._normals, self._offsets, self._half
+
     def edge_distances(self, point: np.ndarray) -> np.ndarray:
         """d_i: signed distance of the point's projection to each edge's line of
         :attr:`vertices` [m], > 0 on the inner side."""

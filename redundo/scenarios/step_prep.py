@@ -12,7 +12,9 @@ a humanoid's stance sole), turned with the feet as they stand.
 
 from __future__ import annotations
 
-from dataclasses import asdict
+from dataclasses import asdict, dataclass
+
+import numpy as np
 
 from ..errors import InputError
 from ..law import LawParameters, RedundancyLaw, Target
@@ -22,9 +24,9 @@ from ..runlog import RunLog, file_record
 from ..simulation import Stopping, run_inner_loop
 from ..stance import stance
 from ..state import compute_state
-from ..support import support_from_feet
+from ..support import SupportRegion, support_from_feet
 
-__all__ = ["step_prep", "ranges_of", "stance_feet_of"]
+__all__ = ["step_prep", "step_prep_problem", "StepPrepProblem", "ranges_of", "stance_feet_of"]
 
 
 def ranges_of(robot: Robot) -> dict[str, object]:
@@ -76,6 +78,32 @@ def stance_feet_of(feet: tuple[str, ...], stance_foot: str | None, lift: str | N
     return tuple(f for f in feet if f != lift)
 
 
+@dataclass(frozen=True)
+class StepPrepProblem:
+    """What step-prep starts from and aims at."""
+
+    q0: np.ndarray
+    """the stance."""
+    stance_feet: tuple[str, ...]
+    """the feet left on the ground."""
+    double: SupportRegion
+    """the support of every foot at the stance."""
+    target: Target
+    """the feet held where they are, the CoM onto the stance feet's support."""
+
+
+def step_prep_problem(robot: Robot, *, stance_foot: str | None = None, tilt: float | None = None,
+                      lift: str | None = None) -> StepPrepProblem:
+    """step-prep's start and target for *robot* (arguments as :func:`step_prep`)."""
+    stance_feet = stance_feet_of(robot.spec.foot_names, stance_foot, lift)
+    q0 = stance(robot, tilt)
+    state = compute_state(robot, q0)
+    rotations = None if robot.planar else state.feet_rotation
+    double = support_from_feet(robot.spec, state.feet_position, robot.spec.foot_names, rotations)
+    single = support_from_feet(robot.spec, state.feet_position, stance_feet, rotations)
+    return StepPrepProblem(q0, stance_feet, double, Target(state.task.copy(), single))
+
+
 def step_prep(robot: Robot, *, solver: str = "qp", steps: int = 2000,
               parameters: LawParameters | None = None, stance_foot: str | None = None,
               tilt: float | None = None, stopping: Stopping | None = None,
@@ -86,15 +114,10 @@ def step_prep(robot: Robot, *, solver: str = "qp", steps: int = 2000,
     For the paper's biped the default is its first foot's sole (the second foot lifts)."""
     parameters = parameters or LawParameters()
     stopping = stopping or Stopping(max_steps=steps)
-    feet = robot.spec.foot_names
-    stance_feet = stance_feet_of(feet, stance_foot, lift)
-    lifted = [f for f in feet if f not in stance_feet]
-    q0 = stance(robot, tilt)
-    state = compute_state(robot, q0)
-    rotations = None if robot.planar else state.feet_rotation
-    double = support_from_feet(robot.spec, state.feet_position, feet, rotations)
-    single = support_from_feet(robot.spec, state.feet_position, stance_feet, rotations)
-    target = Target(state.task.copy(), single)
+    problem = step_prep_problem(robot, stance_foot=stance_foot, tilt=tilt, lift=lift)
+    stance_feet, target, double = problem.stance_feet, problem.target, problem.double
+    lifted = [f for f in robot.spec.foot_names if f not in stance_feet]
+    state = compute_state(robot, problem.q0)
     law = RedundancyLaw(robot, objective or default_objective(robot), parameters, solver)
     header = header_of(robot, "step-prep", solver, parameters, {
         "stopping": stopping.as_dict(),
@@ -102,7 +125,7 @@ def step_prep(robot: Robot, *, solver: str = "qp", steps: int = 2000,
         "stance_feet": list(stance_feet), "lift": lifted[0] if len(lifted) == 1 else None,
         "initial_tilt": robot.spec.initial_tilt if tilt is None else tilt})
     header["ranges"]["com"] = [{"phase": "stance", "support": double.to_dict()},  # type: ignore[index]
-                               {"phase": "step-prep", "support": single.to_dict()}]
+                               {"phase": "step-prep", "support": target.support.to_dict()}]
     log = RunLog(header)
     outcome = run_inner_loop(law, state, target, stopping, log.steps, phase="step-prep")
     log.header["stationary"] = outcome.stationary
