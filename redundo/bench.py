@@ -5,12 +5,15 @@ task (a real step-prep run), so that the ratios are meaningful on a shared, nois
 machine; absolute figures are for this machine only.
 
 - floor: the Pinocchio passes of each step of a recorded step-prep run
-  (``redundo.state.pinocchio_passes``) and a replay of that run's QPs through a
-  reused, warm-started dense ProxSuite problem with the same settings (eps_abs, box
-  bounds), back to back with no other work;
-- redundo: the full on-line step (``RedundancyLaw.step``: kinematics, every penalty
-  term of the paper, step control, QP with hard bounds at eps_abs = 1e-10) with each
-  solver, ``qp`` and ``law`` (closed form);
+  (``redundo.state.pinocchio_passes``: joint Jacobians with forward kinematics, frame
+  placements, the CoM Jacobian; then each foot's frame Jacobian) and a replay of that
+  run's QPs through a reused, warm-started dense ProxSuite problem with the same
+  settings (eps_abs, box bounds), back to back with no other work;
+- redundo: the full on-line step (:meth:`redundo.controller.Controller.step`:
+  kinematics, every penalty term of the paper, step control, QP with hard bounds at
+  eps_abs = 1e-10) with each solver, ``qp`` and ``law`` (closed form), and the
+  reference implementation of the same law (:meth:`redundo.law.RedundancyLaw.step`,
+  which builds a full KinematicState and PenaltyValue per step);
 - pink: Pink's closest configuration (``solve_ik`` + ``integrate``: the feet as hard
   equality rows, a CoM task, a posture task, configuration limits) with daqp and
   proxqp, if ``pin-pink`` is installed (``pip install -e .[bench]``);
@@ -37,14 +40,14 @@ import numpy as np
 
 from . import __version__
 from .biped import BipedParameters, write_biped
+from .controller import Controller
 from .errors import InputError
 from .law import LawParameters, RedundancyLaw, Target
 from .objective import default_objective
 from .robot import Robot, load_robot
 from .runlog import write_json_atomic
-from .stance import stance
+from .scenarios.step_prep import step_prep_problem
 from .state import compute_state, pinocchio_passes
-from .support import support_from_feet
 
 
 def _stats(samples_ns: list[int]) -> dict[str, float]:
@@ -55,11 +58,8 @@ def _stats(samples_ns: list[int]) -> dict[str, float]:
 
 def _problem(robot: Robot) -> tuple[np.ndarray, Target]:
     """step-prep's problem: from the stance, the CoM onto the feet left when the last lifts."""
-    q0 = stance(robot)
-    state = compute_state(robot, q0)
-    support = support_from_feet(robot.spec, state.feet_position, list(robot.spec.foot_names[:-1]),
-                                rotations=state.feet_rotation)
-    return q0, Target(state.task.copy(), support)
+    problem = step_prep_problem(robot)
+    return problem.q0, problem.target
 
 
 def record(robot: Robot, steps: int) -> list[dict[str, Any]]:
@@ -78,10 +78,12 @@ def record(robot: Robot, steps: int) -> list[dict[str, Any]]:
 
 
 def bench_floor(robot: Robot, recorded: list[dict[str, Any]], repeats: int) -> dict[str, Any]:
+    import pinocchio as pin
     from proxsuite import proxqp
 
     from redundo.law import configure_proxqp
 
+    model, data, feet, frame_jacobian = robot.model, robot.data, robot.feet_frames, pin.getFrameJacobian
     kin, qp_times, total = [], [], []
     for _ in range(repeats):
         problems: dict[int, Any] = {}
@@ -90,6 +92,8 @@ def bench_floor(robot: Robot, recorded: list[dict[str, Any]], repeats: int) -> d
             key = 0 if A is None else A.shape[0]
             t0 = time.perf_counter_ns()
             pinocchio_passes(robot, rec["q"])
+            for f in feet:
+                frame_jacobian(model, data, f, pin.ReferenceFrame.LOCAL_WORLD_ALIGNED)
             t1 = time.perf_counter_ns()
             qp = problems.get(key)
             if qp is None:
@@ -110,10 +114,25 @@ def bench_floor(robot: Robot, recorded: list[dict[str, Any]], repeats: int) -> d
 
 def bench_redundo(robot: Robot, solver: str, steps: int, repeats: int,
                   parameters: LawParameters | None = None) -> dict[str, Any]:
+    """redundo's on-line step, :class:`~redundo.controller.Controller`, along step-prep."""
+    q0, target = _problem(robot)
+    controller = Controller(robot, default_objective(robot), parameters or LawParameters(), solver)
+    times = []
+    for _ in range(repeats):
+        controller.reset(q0)
+        for _ in range(steps):
+            t0 = time.perf_counter_ns()
+            controller.step(target)
+            times.append(time.perf_counter_ns() - t0)
+    return _stats(times)
+
+
+def bench_reference(robot: Robot, solver: str, steps: int, repeats: int) -> dict[str, Any]:
+    """The reference implementation of the same law, :meth:`RedundancyLaw.step`."""
     q0, target = _problem(robot)
     times = []
     for _ in range(repeats):
-        law = RedundancyLaw(robot, default_objective(robot), parameters or LawParameters(), solver)
+        law = RedundancyLaw(robot, default_objective(robot), LawParameters(), solver)
         state = compute_state(robot, q0)
         penalty = law.objective.evaluate(state, target.support)
         for _ in range(steps):
@@ -195,6 +214,7 @@ def run(quick: bool = False, steps: int | None = None, repeats: int | None = Non
     result["redundo_qp_proxsuite"] = bench_redundo(robot, "qp", steps, repeats,
                                                    LawParameters(qp_shortcut=False))
     result["redundo_law"] = bench_redundo(robot, "law", steps, repeats)
+    result["reference_qp"] = bench_reference(robot, "qp", steps, repeats)
     result["pink"] = {s: bench_pink(robot, steps, repeats, s) for s in ("daqp", "proxqp")}
     variants = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -216,7 +236,8 @@ def run(quick: bool = False, steps: int | None = None, repeats: int | None = Non
     ours = result["redundo_qp"]["median_us"]
     ratios = {"redundo_qp_over_floor": ours / floor,
               "redundo_qp_proxsuite_over_floor": result["redundo_qp_proxsuite"]["median_us"] / floor,
-              "redundo_law_over_floor": result["redundo_law"]["median_us"] / floor}
+              "redundo_law_over_floor": result["redundo_law"]["median_us"] / floor,
+              "reference_qp_over_redundo_qp": result["reference_qp"]["median_us"] / ours}
     pinks = [v["median_us"] for v in result["pink"].values() if v]
     if pinks:
         ratios["pink_over_redundo_qp"] = min(pinks) / ours
@@ -241,6 +262,7 @@ def table(result: dict[str, Any]) -> str:
              row("redundo, qp (KKT when no bound is active)", result["redundo_qp"]),
              row("redundo, qp (ProxSuite every step)", result["redundo_qp_proxsuite"]),
              row("redundo, law (closed form)", result["redundo_law"]),
+             row("reference RedundancyLaw.step, qp", result["reference_qp"]),
              row("Pink solve_ik + integrate, daqp", result["pink"]["daqp"]),
              row("Pink solve_ik + integrate, proxqp", result["pink"]["proxqp"]),
              "links per leg (nv): " + ", ".join(f"{n} ({v['nv']}): {v['median_us']:.1f} µs"
