@@ -38,7 +38,7 @@ from typing import Any
 
 import numpy as np
 
-from . import __version__
+from . import __version__, kernel
 from .biped import BipedParameters, write_biped
 from .controller import Controller
 from .errors import InputError
@@ -125,6 +125,45 @@ def bench_redundo(robot: Robot, solver: str, steps: int, repeats: int,
             controller.step(target)
             times.append(time.perf_counter_ns() - t0)
     return _stats(times)
+
+
+def breakdown(robot: Robot, steps: int, repeats: int) -> dict[str, Any]:
+    """Where the controller's step goes, part by part along the same run (each part timed
+    on its own at the run's configurations): the Pinocchio passes and reads, the compiled
+    evaluation (V, grad V, analysis, gain), the task step and box, and the rest (Python)."""
+    q0, target = _problem(robot)
+    controller = Controller(robot)
+    parts: dict[str, list[int]] = {"kinematics": [], "kernel_evaluate": [], "kernel_direction_box": [],
+                                   "step": []}
+    nv = robot.nv
+    for _ in range(repeats):
+        controller.reset(q0)
+        for _ in range(steps):
+            slot = controller._current_slot()
+            if slot.support is not target.support:
+                controller._set_support(target.support)
+                controller._evaluate(slot)
+            spare = controller._spare(slot, None)
+            t0 = time.perf_counter_ns()
+            controller._kinematics(spare, slot.q)
+            t1 = time.perf_counter_ns()
+            controller._evaluate(spare)
+            t2 = time.perf_counter_ns()
+            free = np.empty(nv)
+            kernel.direction(target.task - slot.task, 0.0, slot.JW, slot.L, slot.null_direction,
+                             slot.range_gradient, slot.gradient, controller._feet, controller._task_step,
+                             free, controller._direction)
+            kernel.bounds(slot.q, controller._box_index, controller._box_range, True, 0.0,
+                          controller._lb, controller._ub)
+            t3 = time.perf_counter_ns()
+            controller.step(target)
+            t4 = time.perf_counter_ns()
+            for name, dt in zip(parts, (t1 - t0, t2 - t1, t3 - t2, t4 - t3), strict=True):
+                parts[name].append(dt)
+    out = {name: _stats(v) for name, v in parts.items()}
+    rest = [d - a - b - c for a, b, c, d in zip(*parts.values(), strict=True)]
+    out["python_rest"] = _stats(rest)
+    return out
 
 
 def bench_reference(robot: Robot, solver: str, steps: int, repeats: int) -> dict[str, Any]:
@@ -215,6 +254,7 @@ def run(quick: bool = False, steps: int | None = None, repeats: int | None = Non
                                                    LawParameters(qp_shortcut=False))
     result["redundo_law"] = bench_redundo(robot, "law", steps, repeats)
     result["reference_qp"] = bench_reference(robot, "qp", steps, repeats)
+    result["breakdown"] = breakdown(robot, steps, repeats)
     result["pink"] = {s: bench_pink(robot, steps, repeats, s) for s in ("daqp", "proxqp")}
     variants = {}
     with tempfile.TemporaryDirectory() as tmp:
@@ -263,6 +303,8 @@ def table(result: dict[str, Any]) -> str:
              row("redundo, qp (ProxSuite every step)", result["redundo_qp_proxsuite"]),
              row("redundo, law (closed form)", result["redundo_law"]),
              row("reference RedundancyLaw.step, qp", result["reference_qp"]),
+             "redundo qp step, part by part: " + ", ".join(
+                 f"{name} {v['median_us']:.1f} µs" for name, v in result["breakdown"].items()),
              row("Pink solve_ik + integrate, daqp", result["pink"]["daqp"]),
              row("Pink solve_ik + integrate, proxqp", result["pink"]["proxqp"]),
              "links per leg (nv): " + ", ".join(f"{n} ({v['nv']}): {v['median_us']:.1f} µs"

@@ -10,9 +10,12 @@ from redundo.cli import main
 
 def test_benchmark_runs_and_reports_every_figure():
     result = run(steps=3, repeats=1, links=(3, 4), three_d=("solo12",))
-    for key in ("floor", "redundo_qp", "redundo_qp_proxsuite", "redundo_law", "pink", "variants", "ratios",
-                "machine", "versions"):
+    for key in ("floor", "redundo_qp", "redundo_qp_proxsuite", "redundo_law", "reference_qp", "breakdown",
+                "pink", "variants", "ratios", "machine", "versions"):
         assert key in result, key
+    assert set(result["breakdown"]) == {"kinematics", "kernel_evaluate", "kernel_direction_box", "step",
+                                        "python_rest"}
+    assert result["breakdown"]["step"]["n"] == 3
     assert result["floor"]["floor"]["n"] == 3 * 1
     assert result["redundo_qp"]["n"] == 3
     assert set(result["variants"]) == {"3", "4"} and result["variants"]["4"]["nv"] == 11
@@ -20,6 +23,8 @@ def test_benchmark_runs_and_reports_every_figure():
     ratios = result["ratios"]
     assert ratios["redundo_qp_over_floor"] == result["redundo_qp"]["median_us"] / result["floor"]["floor"][
         "median_us"]
+    assert ratios["reference_qp_over_redundo_qp"] == result["reference_qp"]["median_us"] / result[
+        "redundo_qp"]["median_us"]
     if any(result["pink"].values()):
         assert "pink_over_redundo_qp" in ratios
     assert "floor: both" in table(result)
