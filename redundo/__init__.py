@@ -6,6 +6,7 @@ concept (see the README's module table).
 
 __version__ = "0.1.0"
 
+from .controller import Controller, ControlStep  # noqa: E402
 from .errors import (  # noqa: E402
     InputError,
     RedundoError,
@@ -26,5 +27,6 @@ __all__ = [
     "__version__", "RedundoError", "InputError", "URDFError", "SpecError", "SolverError",
     "RunLogError", "ScenarioError", "LawParameters", "RedundancyLaw", "StepResult", "StepStatus",
     "Target", "Objective", "PenaltyValue", "default_objective", "Robot", "load_robot", "stance",
-    "KinematicState", "compute_state", "Interval", "SupportRegion", "support_from_feet",
+    "KinematicState", "compute_state", "Interval", "SupportRegion", "support_from_feet", "Controller",
+    "ControlStep",
 ]

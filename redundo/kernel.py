@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit
 
 __all__ = ["FAMILIES", "COM", "TILT", "HEIGHT", "JOINTS", "INCIDENCE", "row_count", "frame_jacobians",
-           "evaluate", "prepare", "bounds", "direction", "strictly_inside", "all_finite"]
+           "evaluate", "prepare", "bounds", "direction", "strictly_inside", "all_finite", "clip_to_box"]
 
 FAMILIES = ("com", "tilt", "height", "joints", "incidence")
 """The constraint families the kernel knows, by index."""
@@ -514,3 +514,19 @@ def evaluate_slot(fresh, world_jacobian, masks, q, H, jac, com, jcom, layout, ta
                    null_direction, range_gradient, analysis):
         return np.nan
     return total
+
+
+@njit(cache=True)
+def clip_to_box(x, lb, ub):
+    """Project x onto [lb, ub] in place; return whether a finite bound is active, i.e.
+    within 1e-7 max(1, |x|_inf) of x (a solver meets its box to its tolerance only)."""
+    n = x.shape[0]
+    largest = 1.0
+    for j in range(n):
+        x[j] = min(max(x[j], lb[j]), ub[j])
+        largest = max(largest, abs(x[j]))
+    tol = 1e-7 * largest
+    for j in range(n):
+        if (np.isfinite(lb[j]) and x[j] - lb[j] <= tol) or (np.isfinite(ub[j]) and ub[j] - x[j] <= tol):
+            return True
+    return False

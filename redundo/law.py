@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 from proxsuite import proxqp
 
+from . import kernel
 from .errors import InputError
 from .objective import Objective, PenaltyValue
 from .robot import Robot
@@ -256,6 +257,9 @@ def _kkt(H: np.ndarray, g: np.ndarray, A: np.ndarray | None, b: np.ndarray | Non
     return x if np.all(np.isfinite(x)) else None
 
 
+_SOLVED = proxqp.QPSolverOutput.PROXQP_SOLVED
+
+
 class _ProxQP:
     """A reused, warm-started dense ProxSuite problem of fixed size."""
 
@@ -276,7 +280,7 @@ class _ProxQP:
         self.qp.solve()
         status = self.qp.results.info.status
         x = np.array(self.qp.results.x)
-        if status == proxqp.QPSolverOutput.PROXQP_SOLVED and np.all(np.isfinite(x)):
+        if status == _SOLVED and kernel.all_finite(x):
             return x, "PROXQP_SOLVED"
         # Do not warm start the next problem from a failed answer.
         self.initialised = False
@@ -326,10 +330,8 @@ class BoundedQP:
             if x is None:
                 return None, StepStatus.SOLVER_FAILED
         # ProxSuite meets the box to its tolerance; a hard bound is a promise: project onto it.
-        x = np.clip(x, lb, ub)
-        # Active: within the solver's reach of a bound (ProxSuite stops within its tolerance).
-        tol = 1e-7 * max(1.0, float(np.max(np.abs(x))))
-        active = np.any(np.isfinite(lb) & (x - lb <= tol)) or np.any(np.isfinite(ub) & (ub - x <= tol))
+        # Active: within the solver's reach of a bound.
+        active = kernel.clip_to_box(x, lb, ub)
         if active and status is StepStatus.OK:
             status = StepStatus.BOUND_ACTIVE
         return x, status
