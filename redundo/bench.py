@@ -230,7 +230,7 @@ def _versions() -> dict[str, str]:
     from importlib.metadata import PackageNotFoundError, version
 
     out = {"redundo": __version__}
-    for name in ("pin", "proxsuite", "numpy", "pin-pink", "daqp", "qpsolvers"):
+    for name in ("pin", "proxsuite", "numpy", "numba", "pin-pink", "daqp", "qpsolvers"):
         try:
             out[name] = version(name)
         except PackageNotFoundError:
@@ -317,11 +317,71 @@ def table(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def read_result(path: Path) -> dict[str, Any]:
+    """A benchmark result written by ``--json``."""
+    import json
+
+    try:
+        result = json.loads(Path(path).read_text())
+    except OSError as exc:
+        raise InputError(f"benchmark result {path}: cannot be read ({exc.strerror})") from exc
+    except json.JSONDecodeError as exc:
+        raise InputError(f"benchmark result {path}: not JSON ({exc})") from exc
+    missing = [k for k in ("floor", "redundo_qp", "breakdown", "ratios", "variants", "robots3d")
+               if not isinstance(result, dict) or k not in result]
+    if missing:
+        raise InputError(f"benchmark result {path}: no {missing}; write one with redundo bench --json")
+    return result
+
+
+def markdown(result: dict[str, Any]) -> str:
+    """The README's tables of one benchmark result (``redundo bench --markdown JSON``)."""
+    def us(s: dict[str, float]) -> str:
+        return f"{s['median_us']:.1f} µs [{s['p25_us']:.1f}, {s['p75_us']:.1f}]"
+
+    f, r = result["floor"], result["ratios"]
+    rows = [("floor: Pinocchio passes and the feet's frame Jacobians", f["pinocchio_passes"], ""),
+            ("floor: ProxSuite replay of the run's QPs", f["proxsuite_solve"], ""),
+            ("floor: both", f["floor"], "1"),
+            ("**redundo, qp** (bound-free minimiser when no bound is active)", result["redundo_qp"],
+             f"**{r['redundo_qp_over_floor']:.2f} × the floor**"),
+            ("redundo, qp (ProxSuite every step)", result["redundo_qp_proxsuite"],
+             f"{r['redundo_qp_proxsuite_over_floor']:.2f} ×"),
+            ("redundo, law (closed form)", result["redundo_law"], f"{r['redundo_law_over_floor']:.2f} ×"),
+            ("reference `RedundancyLaw.step`, qp", result["reference_qp"],
+             f"{r['reference_qp_over_redundo_qp']:.1f} × redundo qp's time")]
+    for name, label in (("daqp", "Pink, daqp"), ("proxqp", "Pink, proxqp")):
+        pink = result["pink"].get(name)
+        if pink:
+            ratio = r[f"pink_{name}_over_redundo_qp"]
+            rows.append((label, pink, f"**{ratio:.2f} × redundo qp's time**"))
+    lines = ["| step | median [p25, p75] | ratio |", "|---|---|---|"]
+    lines += [f"| {name} | {us(s)} | {ratio} |" for name, s, ratio in rows]
+    parts = result["breakdown"]
+    labels = {"kinematics": "Pinocchio passes and reads", "kernel_evaluate": "compiled V, ∇V, analysis, gain",
+              "kernel_direction_box": "compiled task step and box", "step": "whole step",
+              "python_rest": "the rest (Python)"}
+    lines += ["", "| redundo qp step, part by part | " + " | ".join(labels.get(k, k) for k in parts) + " |",
+              "|---|" + "---|" * len(parts),
+              "| median | " + " | ".join(f"{v['median_us']:.1f} µs" for v in parts.values()) + " |"]
+    robots = [(f"biped, {n} links per leg" if n == "3" else n, v) for n, v in result["variants"].items()]
+    robots += [({"solo12": "Solo-12", "talos_legs": "TALOS's legs"}.get(n, n), v)
+               for n, v in result["robots3d"].items()]
+    lines += ["", "| robot (nv) | " + " | ".join(f"{name} ({v['nv']})" for name, v in robots) + " |",
+              "|---|" + "---|" * len(robots),
+              "| redundo qp step | " + " | ".join(f"{v['median_us']:.1f} µs" for _, v in robots) + " |",
+              "| per degree of freedom | " + " | ".join(f"{v['median_us'] / v['nv']:.2f} µs"
+                                                      for _, v in robots) + " |"]
+    return "\n".join(lines)
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true", help="fewer steps and runs (under a minute)")
     parser.add_argument("--steps", type=int, default=None, help="steps per run (default 200, quick 60)")
     parser.add_argument("--repeats", type=int, default=None, help="runs (default 10, quick 3)")
     parser.add_argument("--json", type=Path, default=None, help="write every figure here")
+    parser.add_argument("--markdown", type=Path, default=None, metavar="JSON",
+                        help="print the README's tables of a JSON written by --json, and exit")
 
 
 def command(args: argparse.Namespace) -> int:
@@ -329,6 +389,9 @@ def command(args: argparse.Namespace) -> int:
         value = getattr(args, name)
         if value is not None and value < 1:
             raise InputError(f"--{name} {value}: must be >= 1")
+    if args.markdown is not None:
+        print(markdown(read_result(args.markdown)))
+        return 0
     result = run(args.quick, args.steps, args.repeats)
     print(table(result))
     if args.json:
