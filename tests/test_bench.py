@@ -41,3 +41,27 @@ def test_bench_command_writes_json(tmp_path, capsys):
 def test_bench_refuses_zero_steps(capsys):
     assert main(["bench", "--steps", "0"]) == 1
     assert "--steps 0" in capsys.readouterr().err
+
+
+def test_readme_tables_are_the_committed_result():
+    """The README's benchmark tables are `redundo bench --markdown tools/figures/bench.json`,
+    the result its figures come from (regenerated with `redundo bench --json` on demand)."""
+    from pathlib import Path
+
+    from redundo.bench import markdown, read_result
+
+    root = Path(__file__).resolve().parent.parent
+    result = read_result(root / "tools" / "figures" / "bench.json")
+    readme = (root / "README.md").read_text()
+    assert markdown(result) in readme
+    assert result["steps"] == 200 and result["repeats"] == 10, "the README quotes a full run"
+    ratios = result["ratios"]
+    assert ratios["redundo_qp_over_floor"] <= 1.5 and ratios["pink_over_redundo_qp"] >= 4, (
+        f"the README's claims: within 1.5 x the floor, at least 4 x faster than Pink; {ratios}")
+
+
+def test_markdown_refuses_a_file_that_is_not_a_result(tmp_path, capsys):
+    bad = tmp_path / "bench.json"
+    bad.write_text('{"steps": 3}')
+    assert main(["bench", "--markdown", str(bad)]) == 1
+    assert "no ['floor', 'redundo_qp'" in capsys.readouterr().err
