@@ -20,6 +20,11 @@ constraint use ``RedundancyLaw``, whose contract takes any.
     controller.reset(q0)
     for target in targets:
         step = controller.step(target)      # step.q_next is now controller.q
+
+Each step evaluates the kinematics and V at its q_next (the step control needs them), so
+the next step starts from there without another Pinocchio pass. On a robot whose
+configuration is measured at every tick, call ``reset(q_measured)`` before ``step``: one
+more pass (and evaluation) per tick.
 """
 
 from __future__ import annotations

@@ -182,6 +182,29 @@ def test_controller_damps_like_reference(biped, solver):
             assert ours.status is StepStatus.DAMPED, ours.status
 
 
+@pytest.mark.parametrize("solver", ["qp", "law"])
+def test_controller_equals_reference_with_weights_and_a_partial_objective(biped, solver):
+    """A weighted metric W (random diagonal) and an objective of two families only (CoM and
+    joint sectors, weighted, exponent 2): the kernel's table and W^-1 everywhere."""
+    rng = np.random.default_rng(5)
+    q0, target = step_prep_target(biped)
+    parameters = LawParameters(weights=tuple(rng.uniform(0.2, 5.0, biped.nv)))
+    full = default_objective(biped)
+    partial = Objective([full.constraints[0], full.constraints[3]], Superquadric(2.0, 0.1),
+                        {"com": 3.0, "joints": 0.5})
+    for objective in (full, partial):
+        law = RedundancyLaw(biped, objective, parameters, solver)
+        controller = Controller(biped, objective, parameters, solver)
+        controller.reset(q0)
+        state, penalty = compute_state(biped, q0), None
+        for k in range(80):
+            reference = law.step(state, target, penalty)
+            assert_same_step(reference, controller.step(target), f"{len(objective.constraints)} families, "
+                                                                  f"step {k}")
+            state, penalty = reference.next_state, reference.next_penalty
+    assert set(controller.evaluate(target.support).terms) == {"com", "joints"}
+
+
 def test_controller_follows_support_changes(biped):
     """A new support region mid-run: V is evaluated afresh at the current q, as the
     reference does when it is given no penalty."""
