@@ -73,6 +73,13 @@ def run(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, runlog.RunLog]:
 
 
 @pytest.fixture(scope="module")
+def climb_run(tmp_path_factory: pytest.TempPathFactory) -> runlog.RunLog:
+    """A climb-step run log (one step in 5, and the last), written and read back."""
+    path = tmp_path_factory.mktemp("viewer_climb") / "climb-step.json"
+    return runlog.read(runlog.write(path, SCENARIOS["climb-step"](load_robot()), every=5))
+
+
+@pytest.fixture(scope="module")
 def html(run: tuple[Path, runlog.RunLog], tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The run's self-contained HTML export."""
     path, log = run
@@ -199,15 +206,11 @@ def test_polygon_support_and_terrain(run, context, tmp_path):
 
 
 @pytest.mark.parametrize("name", ["step-prep", "climb-step"])
-def test_exported_html_plays_the_whole_motion(name, run, context, tmp_path):
+def test_exported_html_plays_the_whole_motion(name, run, context, tmp_path, request):
     """The animation lasts the whole run, and its first and last frames are the run's."""
     if name not in SCENARIOS:
         pytest.skip(f"scenario {name!r} does not exist yet (scenarios: {sorted(SCENARIOS)})")
-    if name == "step-prep":
-        log = run[1]
-    else:
-        path = runlog.write(tmp_path / f"{name}.json", SCENARIOS[name](load_robot()), every=5)
-        log = runlog.read(path)
+    log = run[1] if name == "step-prep" else request.getfixturevalue("climb_run")
     out = export_html(load_robot(), log, tmp_path / f"{name}.html", rate=RATE)
     page = open_page(context, out.as_uri())
     duration = page.evaluate("() => viewer.animator.duration")
@@ -500,3 +503,23 @@ def test_the_core_never_imports_the_viewer():
                             timeout=120)
     assert result.returncode == 0, result.stderr
     assert int(result.stdout) > 10, "the core's modules were imported"
+
+
+def test_seeking_to_a_support_change_shows_the_new_support(climb_run, context, tmp_path):
+    """Seeking the animation to the first step of a new support region shows that region
+    (and the step before it, the previous one): three.js keeps key times in 32-bit floats,
+    so a discrete track keyed exactly at a step could still show the previous value."""
+    log = climb_run
+    out = export_html(load_robot(), log, tmp_path / "climb.html", rate=RATE)
+    page = open_page(context, out.as_uri())
+    changes = [(before, after) for before, after in zip(log.steps, log.steps[1:], strict=False)
+               if after["support"] != before["support"]]
+    assert len(changes) >= 4, f"setup: climb-step should change support several times, {len(changes)}"
+    problems = []
+    for before, after in changes:
+        for step in (before, after):
+            expected = expected_of_step(load_robot(), step, _ground_at(log, step["com"][0]))
+            problems += [f"k = {step['k']}: {p}" for p in check_support(
+                page, step["support"], expected["support_z"], step["com_margin"] >= 0, step["k"] / RATE)]
+    assert not problems, "\n".join(problems)
+    page.close()

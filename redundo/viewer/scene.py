@@ -464,9 +464,14 @@ def _pruned(keys: list[float], values: list[list[float]]) -> tuple[list[float], 
 
 
 def _changes(keys: list[float], values: list[bool]) -> tuple[list[float], list[bool]]:
-    """Keys of a discrete track where its value changes (and the first and last)."""
+    """Keys of a discrete track where its value changes (and the first and last).
+
+    A change is keyed half a frame before its frame: three.js holds key times in 32-bit
+    floats, and k / rate rounded up there is later than a seek to the frame's own time
+    k / rate, which would still show the previous value."""
     kept = [n for n in range(len(keys)) if n in (0, len(keys) - 1) or values[n] != values[n - 1]]
-    return [keys[n] for n in kept], [values[n] for n in kept]
+    early = [keys[n] if n == 0 or values[n] == values[n - 1] else keys[n] - 0.5 for n in kept]
+    return early, [values[n] for n in kept]
 
 
 class SceneDrawer:
