@@ -2,7 +2,7 @@
 
     redundo simulate SCENARIO [--urdf PATH] [--spec PATH] [--solver qp|law] [--steps N]
                               [--out run.json] [--every N] [--plot fig.png] [--joints-csv F]
-                              [scenario options]
+                              [--html out.html] [--live [--port P]] [scenario options]
     redundo simulate --feet FILE [...]      # your own feet trajectory (CSV or JSON)
     redundo view RUN.json [--html out.html] [--live] [--port P]
     redundo view --urdf PATH [--spec PATH]  # any robot in its stance
@@ -14,12 +14,13 @@
 
 Exit status: 0 when the run was done (whatever it shows), 1 when it could not be
 done (bad URDF, spec or input: the message says which value and what is valid),
-2 for a malformed command line.
+2 for a malformed command line, 130 when interrupted (Ctrl-C).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -128,6 +129,11 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--plot", type=Path, default=None, help="write the figure here (PNG/SVG/PDF)")
     sim.add_argument("--html", type=Path, default=None,
                      help="write the run as one self-contained HTML page (meshcat; opens from disk)")
+    sim.add_argument("--live", action="store_true",
+                     help="show each step in meshcat as it is computed (server on 127.0.0.1; open the "
+                          "URL it prints), then the whole run, until Ctrl-C")
+    sim.add_argument("--port", type=int, default=None,
+                     help="--live: web port on 127.0.0.1 (default 7000; 0: any free port)")
     sim.add_argument("--track", type=Path, default=None, metavar="PLAN.json",
                      help="climb-step, walk, disturbance: follow this plan (written by `redundo plan`) "
                           "on-line, with a cost on the distance to it")
@@ -197,28 +203,58 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def _simulate(args: argparse.Namespace) -> int:
-    from . import runlog
     from .plots import FIGURE_SUFFIXES
     from .robot import load_robot
     from .scenarios import feet_file, get_scenario
-    from .summary import summarise
 
     check_output(args.out, "--out")
     check_output(args.plot, "--plot", FIGURE_SUFFIXES)
     check_output(args.joints_csv, "--joints-csv", ("csv",))
     check_output(args.html, "--html", ("html", "htm"))
+    if args.port is not None and not args.live:
+        raise InputError(f"--port {args.port} applies to --live only")
     name = "feet" if args.feet is not None else args.scenario
     scenario: Callable[..., Any] = feet_file if name == "feet" else get_scenario(name)
     options = _scenario_options(args, name)
     robot = load_robot(args.urdf, args.spec)
     parameters = None if args.zeta is None else LawParameters(zeta=args.zeta)
-    if args.track is not None:
-        from .planner.command import track_run
+    with contextlib.ExitStack() as stack:
+        live = None
+        if args.live:
+            from .viewer import LiveViewer
+            from .viewer.server import DEFAULT_PORT
 
-        log = track_run(args.track, robot, name, options, solver=args.solver, steps=args.steps,
-                        parameters=parameters)
-    else:
-        log = scenario(robot, solver=args.solver, steps=args.steps, parameters=parameters, **options)
+            live = stack.enter_context(LiveViewer(robot, port=DEFAULT_PORT if args.port is None
+                                                  else args.port))
+        entries = live.steps() if live is not None else None
+        if args.track is not None:
+            from .planner.command import track_run
+
+            log = track_run(args.track, robot, name, options, solver=args.solver, steps=args.steps,
+                            parameters=parameters, entries=entries)
+        else:
+            log = scenario(robot, solver=args.solver, steps=args.steps, parameters=parameters,
+                           entries=entries, **options)
+        _report(args, robot, log)
+        if live is not None:
+            return _serve_run(live, log)
+    return 0
+
+
+def _serve_run(live: Any, log: Any) -> int:
+    """After a --live run: the whole run (with its terrain) as an animation, until Ctrl-C."""
+    try:  # Ctrl-C stops the server and ends the command normally
+        live.show_run(log)
+    except KeyboardInterrupt:
+        return 0
+    return int(live.serve())
+
+
+def _report(args: argparse.Namespace, robot: Any, log: Any) -> None:
+    """The summary and the files a simulate command asked for."""
+    from . import runlog
+    from .summary import summarise
+
     log.header["steps_run"] = len(log.steps)
     print(summarise(log))
     if args.joints_csv is not None:
@@ -239,7 +275,6 @@ def _simulate(args: argparse.Namespace) -> int:
 
         export_html(robot, log, args.html)
         print(f"wrote {args.html}")
-    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -255,6 +290,9 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:  # a file that could not be written after all (disk full, ...)
         print(f"redundo: error: {exc}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("redundo: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -61,7 +61,10 @@ _CLIMBS: dict[float, RunLog] = {}
 def climb(robot: Robot, factor: float) -> RunLog:
     """climb-step on the default biped with a step of factor x l, run once per module."""
     if factor not in _CLIMBS:
-        _CLIMBS[factor] = climb_step(robot, gait=GaitParameters(step_height=factor * mean_link_length(robot)))
+        entries: list[dict] = []  # the list the run log's steps go to as they are made (--live's)
+        _CLIMBS[factor] = climb_step(robot, gait=GaitParameters(step_height=factor * mean_link_length(robot)),
+                                     entries=entries)
+        assert _CLIMBS[factor].steps is entries and len(entries) > 1000
     return _CLIMBS[factor]
 
 

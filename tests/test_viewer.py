@@ -10,6 +10,7 @@ follow a simulation as it runs. Bad input gives clear errors.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import re
@@ -340,14 +341,20 @@ def test_live_viewer_follows_a_simulation(context):
 
 def test_view_live_command_serves_until_interrupted(run):
     port = free_port()
-    process = subprocess.Popen([sys.executable, "-m", "redundo.viewer", str(run[0]), "--live", "--port",
-                                str(port)], cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True)
-    try:
-        lines = _read_until(process, "Ctrl-C")
+    with _serving([sys.executable, "-m", "redundo.viewer", str(run[0]), "--live", "--port", str(port)],
+                  port) as lines:
         assert f"http://127.0.0.1:{port}/static/" in lines, lines
         with urllib.request.urlopen(f"http://127.0.0.1:{port}/static/", timeout=30) as answer:
             assert answer.status == 200
+
+
+@contextlib.contextmanager
+def _serving(command: list[str], port: int):
+    """Run a command that serves on *port* until Ctrl-C; yield what it printed up to its
+    "Ctrl-C", then interrupt it: it must end with status 0, its server with it."""
+    process = subprocess.Popen(command, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        yield _read_until(process, "Ctrl-C")
         process.send_signal(signal.SIGINT)
         assert process.wait(timeout=60) == 0, process.stderr.read() if process.stderr else ""
     finally:
@@ -523,3 +530,32 @@ def test_seeking_to_a_support_change_shows_the_new_support(climb_run, context, t
                 page, step["support"], expected["support_z"], step["com_margin"] >= 0, step["k"] / RATE)]
     assert not problems, "\n".join(problems)
     page.close()
+
+
+def test_simulate_live_shows_the_run_then_serves_until_interrupted(context, tmp_path):
+    """`redundo simulate step-prep --live`: each step goes to the loopback server as it is
+    computed; then the whole run is served as an animation whose last frame is the run's
+    last step (checked in the browser), until Ctrl-C; nothing outlives the command."""
+    port = free_port()
+    out = tmp_path / "live.json"
+    with _serving([sys.executable, "-m", "redundo.cli", "simulate", "step-prep", "--steps", "40", "--live",
+                   "--port", str(port), "--out", str(out)], port) as lines:
+        assert f"http://127.0.0.1:{port}/static/" in lines and "40 inner steps" in lines, lines
+        assert not not_loopback([s for s in listening() if s[1] == port])
+        log = runlog.read(out)
+        page = context.new_page()
+        page.goto(f"http://127.0.0.1:{port}/static/")
+        page.wait_for_function("() => typeof viewer !== 'undefined' && viewer.animator.duration > 0",
+                               timeout=30000)
+        duration = page.evaluate("() => viewer.animator.duration")
+        assert duration == pytest.approx(log.steps[-1]["k"] / RATE, abs=1e-4)
+        problems = check_frame(page, expected_of_step(load_robot(), log.steps[-1]), duration)
+        assert not problems, "\n".join(problems)
+        page.close()
+
+
+def test_simulate_port_needs_live(capsys):
+    from redundo.cli import main
+
+    assert main(["simulate", "step-prep", "--steps", "2", "--port", "7001"]) == 1
+    assert "--port 7001 applies to --live only" in capsys.readouterr().err

@@ -190,7 +190,7 @@ def plan_command(args: argparse.Namespace) -> int:
 
 def track_run(plan_path: str | Path, robot: Robot, scenario: str, options: dict[str, Any], *,
               solver: str = "qp", steps: int = 2000, parameters: LawParameters | None = None,
-              weight: float = DEFAULT_TRACKING_WEIGHT) -> RunLog:
+              weight: float = DEFAULT_TRACKING_WEIGHT, entries: list[dict[str, Any]] | None = None) -> RunLog:
     """``redundo simulate SCENARIO --track PLAN``: the on-line law with a cost on the distance
     to the plan, on the trajectory the plan was made for.
 
@@ -216,7 +216,8 @@ def track_run(plan_path: str | Path, robot: Robot, scenario: str, options: dict[
                            horizon=made.get("horizon") if isinstance(made, dict) else None)
     header: dict[str, Any] = {}
     if scenario != "disturbance":
-        return track_plan(robot, plan, setup, weight=weight, solver=solver, final_steps=steps).log
+        return track_plan(robot, plan, setup, weight=weight, solver=solver, final_steps=steps,
+                          entries=entries).log
     assert setup.disturbance is not None
     l = mean_link_length(robot)
     offset = options.get("payload_offset") or (1.0 * l, 0.0, 0.0)
@@ -225,7 +226,7 @@ def track_run(plan_path: str | Path, robot: Robot, scenario: str, options: dict[
     header = {"payload": load.to_dict(), "payload_sample": appear}
     try:
         log = track_plan(robot, plan, setup, weight=weight, solver=solver, final_steps=steps,
-                         events={appear: load.attach}, header=header).log
+                         events={appear: load.attach}, header=header, entries=entries).log
     finally:
         load.detach(robot)
     k_appear = next(s["k"] for s in log.steps if s["i"] == appear)

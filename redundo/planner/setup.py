@@ -152,13 +152,13 @@ def end_of_sample(log: RunLog, samples: int) -> np.ndarray:
 def run_online(robot: Robot, setup: PlanningSetup, *, solver: str = "qp", final_steps: int = 2000,
                objective_for_sample: Callable[[int], Objective] | None = None,
                events: Mapping[int, Event] | None = None, header: dict[str, Any] | None = None,
-               check: bool = True) -> OnlineRun:
+               check: bool = True, entries: list[dict[str, Any]] | None = None) -> OnlineRun:
     """Run the on-line law on *setup* (optionally tracking a plan, see
     :mod:`redundo.planner.tracking`) and collect its end-of-sample configurations."""
     log = run_trajectory(robot, setup.trajectory, setup.terrain, scenario=setup.scenario, solver=solver,
                          parameters=setup.law, iterations=setup.iterations, final_steps=final_steps,
                          events=events, check=check, header={**setup.options, **(header or {})},
-                         objective_for_sample=objective_for_sample)
+                         objective_for_sample=objective_for_sample, entries=entries)
     return OnlineRun(log, end_of_sample(log, len(setup.trajectory)))
 
 

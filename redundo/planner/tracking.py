@@ -105,7 +105,8 @@ def tracking_objectives(robot: Robot, base: Objective, plan: Sequence[np.ndarray
 
 def track_plan(robot: Robot, plan: PlanFile, setup: PlanningSetup, *,
                weight: float = DEFAULT_TRACKING_WEIGHT, solver: str = "qp", final_steps: int = 2000,
-               events: Mapping[int, Event] | None = None, header: dict[str, Any] | None = None) -> OnlineRun:
+               events: Mapping[int, Event] | None = None, header: dict[str, Any] | None = None,
+               entries: list[dict[str, Any]] | None = None) -> OnlineRun:
     """Run the on-line law on *setup* with the cost on the distance to *plan* (checked to be
     a plan of this robot and this trajectory); *events* happen as in
     :func:`redundo.scenarios.gait_run.run_trajectory` (a payload, say)."""
@@ -116,6 +117,7 @@ def track_plan(robot: Robot, plan: PlanFile, setup: PlanningSetup, *,
     record = {"plan": plan.source, "weight": weight, "plan_cost": plan.cost,
               "plan_online_cost": plan.online_cost}
     run = run_online(robot, setup, solver=solver, final_steps=final_steps,
-                     objective_for_sample=objectives.__getitem__, events=events, header=header)
+                     objective_for_sample=objectives.__getitem__, events=events, header=header,
+                     entries=entries)
     run.log.header["track"] = record
     return run

@@ -13,6 +13,7 @@ end of the first sample to the end of the run.
 from __future__ import annotations
 
 from dataclasses import asdict
+from typing import Any
 
 from ..gait.schedule import GaitParameters, crawl_order, crawl_trajectory, mean_link_length
 from ..law import LawParameters
@@ -33,9 +34,10 @@ def chassis_advance(log: RunLog) -> float:
 
 def crawl(robot: Robot, *, solver: str = "qp", steps: int = 2000, parameters: LawParameters | None = None,
           gait: GaitParameters | None = None, cycles: int = 2, order: tuple[str, ...] | None = None,
-          massless_legs: bool = False) -> RunLog:
+          massless_legs: bool = False, entries: list[dict[str, Any]] | None = None) -> RunLog:
     """Crawl *cycles* cycles on flat ground, each foot ``gait.stride`` (default 0.6 l) forward
-    per cycle, in *order* (default: hind left, front left, hind right, front right)."""
+    per cycle, in *order* (default: hind left, front left, hind right, front right);
+    *entries*: see :func:`~redundo.scenarios.gait_run.run_trajectory`."""
     gait = gait or GaitParameters()
     start = start_feet(robot)
     order = crawl_order(robot, start) if order is None else tuple(order)
@@ -46,6 +48,6 @@ def crawl(robot: Robot, *, solver: str = "qp", steps: int = 2000, parameters: La
                          iterations=gait.iterations, final_steps=steps, massless_legs=massless_legs,
                          header={"gait": asdict(gait), "cycles": cycles, "stride": stride,
                                  "order": list(order)},
-                         check=not massless_legs)
+                         check=not massless_legs, entries=entries)
     log.header["advance"] = chassis_advance(log)
     return log

@@ -142,8 +142,12 @@ def run_trajectory(robot: Robot, trajectory: FeetTrajectory, terrain: Terrain, *
                    final_steps: int = 2000, massless_legs: bool = False,
                    events: Mapping[int, Event] | None = None, check: bool = True,
                    header: dict[str, Any] | None = None,
-                   objective_for_sample: Callable[[int], Objective] | None = None) -> RunLog:
+                   objective_for_sample: Callable[[int], Objective] | None = None,
+                   entries: list[dict[str, Any]] | None = None) -> RunLog:
     """Run *trajectory* on *robot*: returns the run log (see the module doc for its keys).
+
+    *entries*, if given, is the list the run log's steps are appended to as they are made
+    (a :meth:`redundo.viewer.LiveViewer.steps` list shows each one at once).
 
     *objective_for_sample*, if given, is called with each sample's index before its inner
     iterations and gives the objective the law minimises there (instead of
@@ -162,7 +166,7 @@ def run_trajectory(robot: Robot, trajectory: FeetTrajectory, terrain: Terrain, *
     log = RunLog(header_of(robot, scenario, solver, parameters, {
         "iterations": iterations, "final_steps": final_steps, "massless_legs": massless_legs,
         "samples": len(trajectory), "dt": float(trajectory.t[1] - trajectory.t[0]) if len(trajectory) > 1
-        else None, **(header or {})}))
+        else None, **(header or {})}), entries if entries is not None else [])
     log.header["terrain"] = terrain.to_dict()
     log.header["feet"] = list(trajectory.feet)
     log.header["ranges"]["com"] = "per step: see each step's support"

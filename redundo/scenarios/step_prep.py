@@ -13,6 +13,7 @@ a humanoid's stance sole), turned with the feet as they stand.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import Any
 
 import numpy as np
 
@@ -107,11 +108,14 @@ def step_prep_problem(robot: Robot, *, stance_foot: str | None = None, tilt: flo
 def step_prep(robot: Robot, *, solver: str = "qp", steps: int = 2000,
               parameters: LawParameters | None = None, stance_foot: str | None = None,
               tilt: float | None = None, stopping: Stopping | None = None,
-              objective: Objective | None = None, lift: str | None = None) -> RunLog:
+              objective: Objective | None = None, lift: str | None = None,
+              entries: list[dict[str, Any]] | None = None) -> RunLog:
     """Run step-prep on *robot*: the CoM goes onto the support of the feet left when *lift*
     lifts (default: the spec's last foot), or onto *stance_foot* alone (not both).
 
-    For the paper's biped the default is its first foot's sole (the second foot lifts)."""
+    For the paper's biped the default is its first foot's sole (the second foot lifts).
+    *entries*, if given, is the list the run log's steps are appended to as they are made
+    (a :meth:`redundo.viewer.LiveViewer.steps` list shows each one at once)."""
     parameters = parameters or LawParameters()
     stopping = stopping or Stopping(max_steps=steps)
     problem = step_prep_problem(robot, stance_foot=stance_foot, tilt=tilt, lift=lift)
@@ -126,7 +130,7 @@ def step_prep(robot: Robot, *, solver: str = "qp", steps: int = 2000,
         "initial_tilt": robot.spec.initial_tilt if tilt is None else tilt})
     header["ranges"]["com"] = [{"phase": "stance", "support": double.to_dict()},  # type: ignore[index]
                                {"phase": "step-prep", "support": target.support.to_dict()}]
-    log = RunLog(header)
+    log = RunLog(header, entries if entries is not None else [])
     outcome = run_inner_loop(law, state, target, stopping, log.steps, phase="step-prep")
     log.header["stationary"] = outcome.stationary
     return log

@@ -26,7 +26,6 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, RedundoError, RunLogError
-from .errors import ViewerError
 from .export import HTML_SUFFIXES
 from .scene import TIME_MODES
 from .server import DEFAULT_PORT
@@ -178,12 +177,9 @@ def view_command(args: argparse.Namespace) -> int:
                     live.show_run(log, rate=args.rate, time=args.time)
                 else:
                     live.show_configuration(q, title=title)
-                print("serving on 127.0.0.1 only; Ctrl-C to stop", flush=True)
-                code = live.wait()
             except KeyboardInterrupt:
                 return 0
-            if code != 0:
-                raise ViewerError(f"the meshcat server stopped on its own with status {code}")
+            return live.serve()
     return 0
 
 

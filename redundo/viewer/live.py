@@ -180,6 +180,18 @@ class LiveViewer:
         to the caller)."""
         return self.server.wait()
 
+    def serve(self) -> int:
+        """Say so and serve until Ctrl-C (then 0); a server that stops on its own is a
+        :class:`ViewerError`."""
+        print("serving on 127.0.0.1 only; Ctrl-C to stop", flush=True)
+        try:
+            code = self.wait()
+        except KeyboardInterrupt:
+            return 0
+        if code != 0:
+            raise ViewerError(f"the meshcat server stopped on its own with status {code}")
+        return 0
+
     def close(self) -> None:
         """Stop the server (the page stays open, no longer updated)."""
         window = getattr(getattr(self, "vis", None), "window", None)
