@@ -225,7 +225,8 @@ def _simulate(args: argparse.Namespace) -> int:
             from .viewer.server import DEFAULT_PORT
 
             live = stack.enter_context(LiveViewer(robot, port=DEFAULT_PORT if args.port is None
-                                                  else args.port))
+                                                  else args.port, announce=False))
+            print(f"meshcat: open {live.url} in a browser", flush=True)  # once Ctrl-C closes it
         entries = live.steps() if live is not None else None
         if args.track is not None:
             from .planner.command import track_run

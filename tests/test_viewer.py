@@ -217,10 +217,10 @@ def test_exported_html_plays_the_whole_motion(name, run, context, tmp_path, requ
     duration = page.evaluate("() => viewer.animator.duration")
     assert duration == pytest.approx(log.steps[-1]["k"] / RATE, abs=1e-4)
     middle = log.steps[len(log.steps) // 2]
-    for step, time in ((log.steps[0], 0.0), (middle, middle["k"] / RATE), (log.steps[-1], duration)):
+    for step, at in ((log.steps[0], 0.0), (middle, middle["k"] / RATE), (log.steps[-1], duration)):
         problems = check_frame(page, expected_of_step(load_robot(), step,
-                                                      _ground_at(log, step["com"][0])), time)
-        assert not problems, f"{name} at t = {time}:\n" + "\n".join(problems)
+                                                      _ground_at(log, step["com"][0])), at)
+        assert not problems, f"{name} at t = {at}:\n" + "\n".join(problems)
     page.close()
 
 
@@ -559,3 +559,21 @@ def test_simulate_port_needs_live(capsys):
 
     assert main(["simulate", "step-prep", "--steps", "2", "--port", "7001"]) == 1
     assert "--port 7001 applies to --live only" in capsys.readouterr().err
+
+
+def test_simulate_interrupted_mid_run_ends_cleanly():
+    """Ctrl-C while the run is computed: status 130, a one-line message, no server left."""
+    port = free_port()
+    process = subprocess.Popen([sys.executable, "-m", "redundo.cli", "simulate", "climb-step", "--live",
+                                "--port", str(port)], cwd=REPO, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    try:
+        _read_until(process, f"http://127.0.0.1:{port}/static/")
+        process.send_signal(signal.SIGINT)
+        assert process.wait(timeout=60) == 130
+        assert process.stderr is not None and process.stderr.read().strip().endswith("redundo: interrupted")
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait()
+    assert ("127.0.0.1", port) not in listening(), "the server outlived the command"

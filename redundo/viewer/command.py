@@ -171,7 +171,8 @@ def view_command(args: argparse.Namespace) -> int:
         print(f"wrote {html} (open {html.resolve().as_uri()} in a browser)")
     if args.live:
         port = DEFAULT_PORT if args.port is None else args.port
-        with LiveViewer(robot, port=port) as live:
+        with LiveViewer(robot, port=port, announce=False) as live:
+            print(f"meshcat: open {live.url} in a browser", flush=True)  # once Ctrl-C closes it
             try:  # Ctrl-C at any time stops the server and ends the command normally
                 if log is not None:
                     live.show_run(log, rate=args.rate, time=args.time)
