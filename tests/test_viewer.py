@@ -52,9 +52,10 @@ from redundo.errors import InputError
 from redundo.robot import URDF_DIR
 from redundo.scenarios import SCENARIOS, step_prep
 from redundo.simulation import Stopping, run_inner_loop
+from redundo.support import Polygon, convex_hull
 from redundo.viewer import LiveViewer, MeshcatServer, ViewerError, export_html
 from redundo.viewer.command import add_view_command
-from redundo.viewer.scene import SupportShape, Terrain, convex_hull, polygon_margin, scene_of_run
+from redundo.viewer.scene import SupportShape, Terrain, scene_of_run
 from redundo.viewer.visuals import RobotVisuals
 
 REPO = Path(__file__).resolve().parents[1]
@@ -184,7 +185,7 @@ def test_polygon_support_and_terrain(run, context, tmp_path):
     for step in log.steps:
         lo, hi = step["support"]["lo"], step["support"]["hi"]
         polygon = [[lo, -0.06], [hi, 0.05], [hi, -0.06], [lo, 0.05]]  # a bow tie as given
-        margin = polygon_margin(step["com"], convex_hull(np.array(polygon)))
+        margin = Polygon(polygon).margin(step["com"])
         steps.append(dict(step, support={"kind": "polygon", "vertices": polygon, "contacts": ["left"]},
                           com_margin=margin))
     made = runlog.RunLog(header, steps)
@@ -240,7 +241,7 @@ def test_view_any_urdf_in_its_stance(context, tmp_path):
     step = {"q": q.tolist(), "com": state.com.tolist(), "feet_target": state.task.tolist(),
             "support": {"kind": "polygon", "vertices": hull.tolist(),
                         "contacts": list(robot.spec.foot_names)},
-            "com_margin": polygon_margin(state.com, hull)}
+            "com_margin": Polygon(hull).margin(state.com)}
     page = open_page(context, out.as_uri())
     problems = check_frame(page, expected_of_step(robot, step), None)
     assert not problems, "\n".join(problems)
@@ -486,8 +487,8 @@ def test_polygon_geometry():
     assert len(hull) == 4
     area = 0.5 * np.sum(hull[:, 0] * np.roll(hull[:, 1], -1) - np.roll(hull[:, 0], -1) * hull[:, 1])
     assert area == pytest.approx(1.0), "counter-clockwise, the unit square"
-    assert polygon_margin([0.5, 0.25], hull) == pytest.approx(0.25)
-    assert polygon_margin([1.5, 0.5], hull) == pytest.approx(-0.5)
+    assert Polygon(hull).margin([0.5, 0.25]) == pytest.approx(0.25)
+    assert Polygon(hull).margin([1.5, 0.5]) == pytest.approx(-0.5)
     vertices, faces = SupportShape("polygon", hull, 0.2).slab(0.01)
     assert vertices.shape == (8, 3) and faces.max() == 7
     assert np.allclose(vertices[:4, 2], 0.2) and np.allclose(vertices[4:, 2], 0.21)

@@ -53,7 +53,7 @@ from .visuals import RobotVisuals
 
 __all__ = ["Terrain", "SupportShape", "SupportRegistry", "Frame", "Scene", "SceneDrawer",
            "scene_of_run", "scene_of_configuration", "frame_of_step", "support_shape",
-           "stance_support", "polygon_margin", "convex_hull", "TIME_MODES", "COM", "COM_PROJECTION",
+           "stance_support", "TIME_MODES", "COM", "COM_PROJECTION",
            "COM_PATH", "COM_DROP", "FEET_TARGETS", "SUPPORT", "TERRAIN"]
 
 TIME_MODES = ("step", "sample")
@@ -144,48 +144,10 @@ class Terrain:
 
 
 # --------------------------------------------------------------------- support shapes
-def convex_hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull of 2D points, counter-clockwise (Andrew's monotone chain)."""
-    pts = sorted({(float(x), float(y)) for x, y in np.asarray(points, dtype=float)})
-    if len(pts) <= 2:
-        return np.array(pts, dtype=float).reshape(-1, 2)
-
-    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower: list[tuple[float, float]] = []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 1e-15:
-            lower.pop()
-        lower.append(p)
-    upper: list[tuple[float, float]] = []
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 1e-15:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1], dtype=float)
-
-
 def _counter_clockwise(vertices: np.ndarray) -> np.ndarray:
     centre = vertices.mean(axis=0)
     angles = np.arctan2(vertices[:, 1] - centre[1], vertices[:, 0] - centre[0])
     return vertices[np.argsort(angles)]
-
-
-def polygon_margin(point_xy: Sequence[float] | np.ndarray, vertices: np.ndarray) -> float:
-    """Signed distance [m] of a point to a convex counter-clockwise polygon's edges: the
-    smallest distance to an edge's line, > 0 inside (its sign is exact; outside, near a
-    corner, it is not the Euclidean distance)."""
-    p = np.asarray(point_xy, dtype=float)[:2]
-    margins = []
-    for a, b in zip(vertices, np.roll(vertices, -1, axis=0), strict=True):
-        edge = b - a
-        length = float(np.hypot(*edge))
-        if length == 0.0:
-            continue
-        inward = np.array([-edge[1], edge[0]]) / length
-        margins.append(float(inward @ (p - a)))
-    return min(margins) if margins else -math.inf
 
 
 @dataclass(frozen=True)
@@ -395,27 +357,18 @@ def stance_support(robot: Robot, feet_position: np.ndarray, feet_rotation: np.nd
     """The support region of all feet at a configuration and the CoM's margin in it:
     the interval of :func:`redundo.support.support_from_feet` for planar robots, the
     convex hull of the soles for 3D ones (None when the feet span no area)."""
-    spec = robot.spec
-    if robot.planar:
-        from ..errors import InputError
-        from ..support import support_from_feet
+    from ..errors import InputError
+    from ..support import Polygon, support_from_feet
 
-        try:
-            region = support_from_feet(spec, feet_position, spec.foot_names)
-        except InputError:  # point feet at one x: no interval to draw
-            return None, 0.0
-        return region.to_dict(), float(region.margin(com))
-    corners = []
-    for foot, p, R in zip(spec.feet, feet_position, feet_rotation, strict=True):
-        half_l, half_w = 0.5 * foot.sole.length, 0.5 * foot.sole.width
-        local = {"point": [(0.0, 0.0)], "segment": [(-half_l, 0.0), (half_l, 0.0)]}.get(
-            foot.sole.kind, [(-half_l, -half_w), (half_l, -half_w), (half_l, half_w), (-half_l, half_w)])
-        corners += [(R @ [x, y, 0.0] + p)[:2] for x, y in local]
-    hull = convex_hull(np.array(corners))
-    if len(hull) < 3:
+    spec = robot.spec
+    try:
+        region = support_from_feet(spec, feet_position, spec.foot_names,
+                                   rotations=None if robot.planar else feet_rotation)
+    except InputError:  # point feet at one x: no interval to draw
         return None, 0.0
-    support = {"kind": "polygon", "vertices": hull.tolist(), "contacts": list(spec.foot_names)}
-    return support, polygon_margin(com, hull)
+    if isinstance(region, Polygon) and region.degenerate:
+        return None, 0.0
+    return region.to_dict(), float(region.margin(com))
 
 
 def scene_of_configuration(robot: Robot, visuals: RobotVisuals, q: np.ndarray,
