@@ -150,11 +150,11 @@ def breakdown(robot: Robot, steps: int, repeats: int) -> dict[str, Any]:
             controller._evaluate(spare)
             t2 = time.perf_counter_ns()
             free = np.empty(nv)
-            kernel.direction(target.task - slot.task, 0.0, slot.JW, slot.L, slot.null_direction,
-                             slot.range_gradient, slot.gradient, controller._feet, controller._task_step,
-                             free, controller._direction)
-            kernel.bounds(slot.q, controller._box_index, controller._box_range, True, 0.0,
-                          controller._lb, controller._ub)
+            kernel.direction(target.task, slot.task, 0.0, slot.JW, slot.L, slot.null_direction,
+                             slot.range_gradient, slot.gradient, controller._feet, slot.q,
+                             controller._box_index, controller._box_range, controller._box,
+                             controller._e, controller._task_step, free, controller._lb, controller._ub,
+                             controller._direction)
             t3 = time.perf_counter_ns()
             controller.step(target)
             t4 = time.perf_counter_ns()

@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -56,9 +57,9 @@ _FAMILY = {CenterOfMassInSupport: kernel.COM, ChassisTilt: kernel.TILT, ChassisH
            JointSectors: kernel.JOINTS, LegIncidence: kernel.INCIDENCE}
 
 
-@dataclass(frozen=True, slots=True)
-class ControlStep:
-    """One step of the controller: what was done at q and what it led to."""
+class ControlStep(NamedTuple):
+    """One step of the controller: what was done at q and what it led to (immutable; a
+    named tuple, which costs a fifth of a frozen dataclass to build)."""
 
     q: np.ndarray
     dq: np.ndarray
@@ -181,7 +182,9 @@ class Controller:
         self._slots = [_Slot(len(self._frames), nv, m) for _ in range(3)]
         self._current: _Slot | None = None
         self._task_step = np.zeros(nv)
-        self._direction = np.zeros(3)
+        self._direction = np.zeros(4)
+        self._e = np.zeros(m)
+        self._box = np.array([float(solver == "qp"), float(p.joint_limits), self._max_step])
         self._lb = np.full(nv, -np.inf)
         self._ub = np.full(nv, np.inf)
         self._support_rows = np.zeros((0, 4))
@@ -325,28 +328,24 @@ class Controller:
         if target.task.shape != current.task.shape:
             raise InputError(f"feet target has {target.task.size} entries; this robot's task has "
                              f"{current.task.size}")
-        e = target.task - current.task
         total = current.total
         if total != total:  # NaN: M was not positive definite
             return self._failed(current, 0, math.nan, math.nan, math.nan)
         sigma_min, damping, zeta, null_gradient = current.analysis.tolist()
-        free = np.empty(self.robot.nv)
-        out = self._direction
-        kernel.direction(e, zeta, current.JW, current.L, current.null_direction, current.range_gradient,
-                         current.gradient, self._feet, self._task_step, free, out)
-        feet_error = float(out[0])
-        if self.solver == "qp":
-            kernel.bounds(current.q, self._box_index, self._box_range, p.joint_limits, self._max_step,
-                          self._lb, self._ub)
+        free, e, out = np.empty(self.robot.nv), self._e, self._direction
+        kernel.direction(target.task, current.task, zeta, current.JW, current.L, current.null_direction,
+                         current.range_gradient, current.gradient, self._feet, current.q, self._box_index,
+                         self._box_range, self._box, e, self._task_step, free, self._lb, self._ub, out)
+        feet_error, g_free, r_free, inside = out.tolist()
         resolution = _RESOLUTION * abs(total)
         backtracks = 0
-        trial = self._trial(current, None, zeta, e, damping, free)
+        trial = self._trial(current, None, zeta, e, damping, free, inside != 0.0)
         reference: tuple[np.ndarray, StepStatus, _Slot] | None = None
         while trial is not None:
             dq, status, slot = trial
             # Sufficient decrease asked of the null-space part of dq (see redundo.law).
             if dq is free:
-                g_dq, predicted_task = float(out[1]), float(out[2])
+                g_dq, predicted_task = g_free, r_free
             else:
                 g_dq, predicted_task = float(current.gradient @ dq), float(current.range_gradient @ dq)
             predicted_null = g_dq - predicted_task
@@ -354,7 +353,7 @@ class Controller:
             if predicted_null >= 0.0 or slot.total <= baseline + p.armijo * predicted_null + resolution:
                 break
             if reference is None:
-                reference = self._trial(current, slot, 0.0, e, damping, None)
+                reference = self._trial(current, slot, 0.0, e, damping)
                 if reference is not None:
                     continue  # test the same gain against the true task-only step
             if backtracks >= p.max_backtracks:
@@ -365,7 +364,7 @@ class Controller:
                 break
             zeta *= 0.5
             backtracks += 1
-            trial = self._trial(current, None if reference is None else reference[2], zeta, e, damping, None)
+            trial = self._trial(current, None if reference is None else reference[2], zeta, e, damping)
         if trial is None:
             return self._failed(current, backtracks, feet_error, null_gradient, sigma_min)
         dq, status, slot = trial
@@ -380,26 +379,30 @@ class Controller:
 
     # ------------------------------------------------------------ one candidate step
     def _trial(self, current: _Slot, keep: _Slot | None, zeta: float, e: np.ndarray, damping: float,
-               free: np.ndarray | None) -> tuple[np.ndarray, StepStatus, _Slot] | None:
-        """The step of gain *zeta* (*free*: its bound-free minimiser, if computed) and the
-        kinematics and V it leads to, in a slot other than *current* and *keep*."""
+               free: np.ndarray | None = None,
+               inside: bool = False) -> tuple[np.ndarray, StepStatus, _Slot] | None:
+        """The step of gain *zeta* and the kinematics and V it leads to, in a slot other than
+        *current* and *keep*. *free*: its bound-free minimiser if computed, and *inside*:
+        whether that is strictly inside the box (without a box: finite)."""
         if free is None:
             free = self._task_step + zeta * current.null_direction
-        dq, status = self._solve(current, free, zeta, e, damping)
+            inside = (kernel.strictly_inside(free, self._lb, self._ub) if self.solver == "qp"
+                      else kernel.all_finite(free))
+        dq, status = self._solve(current, free, inside, zeta, e, damping)
         if dq is None:
             return None
         slot = self._spare(current, keep)
-        self._kinematics(slot, self.robot.integrate(current.q, dq))
+        self._kinematics(slot, pin.integrate(self.robot.model, current.q, dq))  # q (+) dq
         self._evaluate(slot)
         return dq, status, slot
 
-    def _solve(self, current: _Slot, free: np.ndarray, zeta: float, e: np.ndarray,
+    def _solve(self, current: _Slot, free: np.ndarray, inside: bool, zeta: float, e: np.ndarray,
                damping: float) -> tuple[np.ndarray | None, StepStatus]:
         """dq for gain *zeta* (RedundancyLaw.solve): the bound-free minimiser, or the QP."""
         exact = StepStatus.OK if damping == 0 else StepStatus.DAMPED
         if self.solver == "law":
-            return (free, exact) if kernel.all_finite(free) else (None, StepStatus.SOLVER_FAILED)
+            return (free, exact) if inside else (None, StepStatus.SOLVER_FAILED)
         lb, ub = self._lb, self._ub
-        if self.parameters.qp_shortcut and kernel.strictly_inside(free, lb, ub):
+        if self.parameters.qp_shortcut and inside:
             return free, exact
         return self._qp.solve(current.task_jac, e, zeta * current.gradient, lb, ub, damping, current.q)

@@ -447,12 +447,19 @@ def bounds(q, box_index, box_range, joint_limits, max_step, lb, ub):
 
 
 @njit(cache=True)
-def direction(e, zeta, JW, L, null_direction, range_gradient, gradient, feet, task_step, free, out):
-    """The task step J_W+ e = W^-1 J^T M^-1 e and the bound-free minimiser ``free`` =
-    task step + zeta (-P g) (the closed form of eq. 14), with ``out`` = [largest per-foot
-    position error of e, g . free, range_gradient . free]; ``feet`` = [feet, task rows
-    per foot, position rows per foot]."""
+def direction(target, task, zeta, JW, L, null_direction, range_gradient, gradient, feet, q, box_index,
+              box_range, box, e, task_step, free, lb, ub, out):
+    """What a step needs once its target is known: the task error ``e`` = target - task,
+    the task step J_W+ e = W^-1 J^T M^-1 e, the bound-free minimiser ``free`` = task step +
+    zeta (-P g) (the closed form of eq. 14) and, if ``box[0]``, the QP's box at q
+    (:func:`bounds` with joint limits if ``box[1]`` and max_step ``box[2]``).
+
+    ``out`` = [largest per-foot position error of e, g . free, range_gradient . free,
+    1 if free is strictly inside the box (or, without a box, finite) else 0];
+    ``feet`` = [feet, task rows per foot, position rows per foot]."""
     m, nv = JW.shape
+    for i in range(m):
+        e[i] = target[i] - task[i]
     worst = 0.0
     for f in range(feet[0]):
         acc = 0.0
@@ -474,9 +481,15 @@ def direction(e, zeta, JW, L, null_direction, range_gradient, gradient, feet, ta
         free[j] = acc + zeta * null_direction[j]
         g_free += gradient[j] * free[j]
         r_free += range_gradient[j] * free[j]
+    if box[0] != 0.0:
+        bounds(q, box_index, box_range, box[1] != 0.0, box[2], lb, ub)
+        inside = strictly_inside(free, lb, ub)
+    else:
+        inside = all_finite(free)
     out[0] = np.sqrt(worst)
     out[1] = g_free
     out[2] = r_free
+    out[3] = 1.0 if inside else 0.0
 
 
 @njit(cache=True)
