@@ -135,8 +135,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--port", type=int, default=None,
                      help="--live: web port on 127.0.0.1 (default 7000; 0: any free port)")
     sim.add_argument("--track", type=Path, default=None, metavar="PLAN.json",
-                     help="climb-step, walk, disturbance: follow this plan (written by `redundo plan`) "
-                          "on-line, with a cost on the distance to it")
+                     help="climb-step, walk, disturbance, crawl: follow this plan (written by "
+                          "`redundo plan`) on-line, with a cost on the distance to it")
     sim.add_argument("--joints-csv", type=Path, default=None,
                      help="write the timed joint trajectory (one row per sample) here")
     sim.add_argument("--lift", default=None, metavar="FOOT",

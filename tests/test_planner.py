@@ -431,3 +431,27 @@ def test_ctrl_c_writes_the_best_plan_whole(tmp_path):
     assert plan.cost == pytest.approx(min(plan.cost_history), abs=1e-9)
     assert plan.cost <= plan.online_cost
     assert b"best plan so far" in stderr
+
+
+# ------------------------------------------------------------------ the crawl (a quadruped)
+def test_crawl_is_planned_and_tracked_on_solo12(tmp_path):
+    """The crawl on Solo-12 (its first 40 samples: settle and the first unload): L-BFGS from
+    the on-line law lowers the cost, the plan file reads back, and simulate --track follows
+    it with the CoM inside the support."""
+    from redundo.planner.plan import make_plan
+    from redundo.planner.planfile import write_plan
+    from redundo.robot import URDF_DIR, load_robot
+
+    solo12 = load_robot(spec=URDF_DIR / "solo12.toml")
+    made = make_plan(solo12, "crawl", horizon=40, solver=SolverParameters(iterations=10))
+    figures = made.summary()
+    assert figures["cost"] < figures["online_cost"], figures
+    assert made.setup.options["order"] == ["HL", "FL", "HR", "FR"] and made.setup.options["horizon"] == 40
+    path = write_plan(tmp_path / "crawl-plan.json", made.document())
+    plan = read_plan(path)
+    assert plan.configurations.shape == (41, solo12.nq)
+    log = track_run(path, solo12, "crawl", {"gait": GaitParameters()})
+    assert log.header["track"]["plan"] == str(path)
+    assert min(s["com_margin"] for s in log.steps) >= 0
+    with pytest.raises(PlanFileError, match="another feet trajectory"):
+        track_run(path, solo12, "crawl", {"gait": GaitParameters(samples_transfer=30)})

@@ -46,6 +46,7 @@ _OPTIONS = {
     "climb-step": ("step_height", "clearance", "samples_transfer", "samples_swing", "dt"),
     "walk": ("strides", "stride", "clearance", "samples_transfer", "samples_swing", "dt"),
     "disturbance": ("samples_transfer", "dt"),
+    "crawl": ("cycles", "stride", "clearance", "samples_transfer", "samples_swing", "dt"),
 }
 
 
@@ -103,7 +104,10 @@ def add_plan_arguments(parser: argparse.ArgumentParser) -> None:
     gait.add_argument("--step-height", type=float, default=None,
                       help="climb-step: step height (default 0.5 l)")
     gait.add_argument("--strides", type=positive_int, default=None, help="walk: strides (default 2)")
-    gait.add_argument("--stride", type=float, default=None, help="walk: stride length (default 0.6 l)")
+    gait.add_argument("--cycles", type=positive_int, default=None,
+                      help="crawl: cycles of the wave gait (default 2)")
+    gait.add_argument("--stride", type=float, default=None,
+                      help="walk, crawl: stride length (default 0.6 l)")
     gait.add_argument("--clearance", type=float, default=None, help="swing sole clearance (default 0.2 l)")
     gait.add_argument("--samples-transfer", type=positive_int, default=None,
                       help="samples of each CoM transfer phase (default 60)")
@@ -156,7 +160,8 @@ def plan_command(args: argparse.Namespace) -> int:
     bar = ProgressBar(args.iterations, label=f"plan {args.scenario} ({args.method}, {args.adjoint})")
     print(f"plan {args.scenario}: running the on-line law on the trajectory ...", file=sys.stderr, flush=True)
     try:
-        plan = make_plan(robot, args.scenario, gait=gait, strides=args.strides or 2, method=args.method,
+        plan = make_plan(robot, args.scenario, gait=gait, strides=args.strides or 2,
+                         cycles=args.cycles or 2, method=args.method,
                          adjoint=args.adjoint, init=args.init,
                          solver=SolverParameters(iterations=args.iterations), progress=bar)
     except KeyboardInterrupt:
@@ -213,6 +218,7 @@ def track_run(plan_path: str | Path, robot: Robot, scenario: str, options: dict[
     made = plan.header.get("parameters", {}).get("scenario", {})
     setup = scenario_setup(robot, scenario, gait=options.get("gait"), parameters=parameters,
                            strides=int(options.get("strides") or 2),
+                           cycles=int(options.get("cycles") or 2),
                            horizon=made.get("horizon") if isinstance(made, dict) else None)
     header: dict[str, Any] = {}
     if scenario != "disturbance":

@@ -104,7 +104,8 @@ class Plan:
 
 
 def make_plan(robot: Robot, scenario: str, *, gait: GaitParameters | None = None,
-              parameters: LawParameters | None = None, strides: int = 2, horizon: int | None = None,
+              parameters: LawParameters | None = None, strides: int = 2, cycles: int = 2,
+              horizon: int | None = None,
               method: str = "lbfgs", adjoint: str = "exact", init: str = "online",
               solver: SolverParameters | None = None, corrections: int = 2, velocity_weight: float = 1e4,
               progress: Progress | None = None, online_solver: str = "qp") -> Plan:
@@ -113,7 +114,7 @@ def make_plan(robot: Robot, scenario: str, *, gait: GaitParameters | None = None
         raise InputError(f"init {init!r}; valid: {list(INITS)}")
     solver = solver or SolverParameters()
     setup = scenario_setup(robot, scenario, gait=gait, parameters=parameters, strides=strides,
-                           horizon=horizon)
+                           cycles=cycles, horizon=horizon)
     online = run_online(robot, setup, solver=online_solver)
     problem = problem_of(robot, setup, online.configurations[0], corrections, velocity_weight)
     online_cost = problem.cost_of_configurations(online.configurations)

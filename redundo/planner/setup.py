@@ -3,7 +3,8 @@ law's run on it.
 
 :func:`scenario_setup` builds the same trajectory, terrain and law parameters as the
 scenarios of :mod:`redundo.scenarios.gait_scenarios` (``climb-step``, ``walk``,
-``disturbance`` without its payload: a plan knows nothing of a disturbance), and
+``disturbance`` without its payload: a plan knows nothing of a disturbance) and
+:mod:`redundo.scenarios.crawl` (``crawl``, quadrupeds), and
 :func:`run_online` runs the on-line law on it through
 :func:`redundo.scenarios.gait_run.run_trajectory`, as ``redundo simulate`` does, and
 extracts its end-of-sample configurations (the configuration after the last inner
@@ -22,6 +23,8 @@ from ..errors import InputError, ScenarioError
 from ..gait.schedule import (
     GaitParameters,
     climb_step_trajectory,
+    crawl_order,
+    crawl_trajectory,
     hold_trajectory,
     mean_link_length,
     walk_trajectory,
@@ -46,7 +49,7 @@ from .problem import PlanProblem
 __all__ = ["PLANNABLE", "PlanningSetup", "scenario_setup", "OnlineRun", "run_online", "end_of_sample",
            "truncate", "problem_of"]
 
-PLANNABLE = ("climb-step", "walk", "disturbance")
+PLANNABLE = ("climb-step", "walk", "disturbance", "crawl")
 
 
 @dataclass(frozen=True, eq=False)
@@ -77,10 +80,11 @@ class PlanningSetup:
 
 
 def scenario_setup(robot: Robot, scenario: str, *, gait: GaitParameters | None = None,
-                   parameters: LawParameters | None = None, strides: int = 2,
+                   parameters: LawParameters | None = None, strides: int = 2, cycles: int = 2,
                    horizon: int | None = None) -> PlanningSetup:
     """The trajectory, terrain and law of *scenario* (one of :data:`PLANNABLE`), as the
-    scenario builds them; *horizon* keeps its first horizon + 1 samples."""
+    scenario builds them (*strides*: walk's, *cycles*: crawl's, with its default feet
+    order); *horizon* keeps its first horizon + 1 samples."""
     if scenario not in PLANNABLE:
         raise ScenarioError(f"scenario {scenario!r} cannot be planned; valid: {list(PLANNABLE)} "
                             "(step-prep has no trajectory: its target does not move)")
@@ -95,6 +99,13 @@ def scenario_setup(robot: Robot, scenario: str, *, gait: GaitParameters | None =
         trajectory, terrain = walk_trajectory(robot, start_feet(robot), strides, gait)
         options["strides"] = strides
         options["stride"] = gait.length("stride", mean_link_length(robot), 0.6)
+        law = parameters or LawParameters()
+    elif scenario == "crawl":
+        start = start_feet(robot)
+        order = crawl_order(robot, start)
+        trajectory, terrain = crawl_trajectory(robot, start, cycles, gait, order)
+        options.update(cycles=cycles, stride=gait.length("stride", mean_link_length(robot), 0.6),
+                       order=list(order))
         law = parameters or LawParameters()
     else:
         # gait_scenarios.disturbance's defaults: stand on the first foot, the others lifted
