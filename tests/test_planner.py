@@ -434,21 +434,20 @@ def test_ctrl_c_writes_the_best_plan_whole(tmp_path):
 
 
 # ------------------------------------------------------------------ the crawl (a quadruped)
-def test_crawl_is_planned_and_tracked_on_solo12(tmp_path):
-    """The crawl on Solo-12 (its first 40 samples: settle and the first unload): L-BFGS from
-    the on-line law lowers the cost, the plan file reads back, and simulate --track follows
-    it with the CoM inside the support."""
-    from redundo.planner.plan import make_plan
-    from redundo.planner.planfile import write_plan
+def test_crawl_is_planned_and_tracked_on_solo12(tmp_path, capsys):
+    """The crawl on Solo-12, its first 40 samples (settle and the first unload), by the
+    command: L-BFGS from the on-line law lowers the cost, the plan file reads back, and
+    simulate --track follows it with the CoM inside the support."""
     from redundo.robot import URDF_DIR, load_robot
 
-    solo12 = load_robot(spec=URDF_DIR / "solo12.toml")
-    made = make_plan(solo12, "crawl", horizon=40, solver=SolverParameters(iterations=10))
-    figures = made.summary()
-    assert figures["cost"] < figures["online_cost"], figures
-    assert made.setup.options["order"] == ["HL", "FL", "HR", "FR"] and made.setup.options["horizon"] == 40
-    path = write_plan(tmp_path / "crawl-plan.json", made.document())
+    path = tmp_path / "crawl-plan.json"
+    assert plan_main(["plan", "crawl", "--spec", str(URDF_DIR / "solo12.toml"), "--horizon", "40",
+                      "--iterations", "10", "--out", str(path)]) == 0
+    printed = capsys.readouterr().out
+    assert "crawl on solo: 41 samples" in printed, printed
     plan = read_plan(path)
+    assert plan.cost < plan.online_cost, (plan.cost, plan.online_cost)
+    solo12 = load_robot(spec=URDF_DIR / "solo12.toml")
     assert plan.configurations.shape == (41, solo12.nq)
     log = track_run(path, solo12, "crawl", {"gait": GaitParameters()})
     assert log.header["track"]["plan"] == str(path)

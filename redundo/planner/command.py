@@ -94,6 +94,8 @@ def add_plan_arguments(parser: argparse.ArgumentParser) -> None:
                              "which neglects how J^R and N depend on q (gradient method only)")
     parser.add_argument("--iterations", type=positive_int, default=200,
                         help="largest number of iterations of the optimiser (default 200)")
+    parser.add_argument("--horizon", type=positive_int, default=None, metavar="N",
+                        help="plan the trajectory's first N + 1 samples only (default: all of it)")
     parser.add_argument("--init", choices=INITS, default="online",
                         help="start from the controls that follow the on-line law (default) or from u = 0")
     parser.add_argument("--out", type=Path, default=None, help="write the plan file (JSON) here")
@@ -161,7 +163,7 @@ def plan_command(args: argparse.Namespace) -> int:
     print(f"plan {args.scenario}: running the on-line law on the trajectory ...", file=sys.stderr, flush=True)
     try:
         plan = make_plan(robot, args.scenario, gait=gait, strides=args.strides or 2,
-                         cycles=args.cycles or 2, method=args.method,
+                         cycles=args.cycles or 2, horizon=args.horizon, method=args.method,
                          adjoint=args.adjoint, init=args.init,
                          solver=SolverParameters(iterations=args.iterations), progress=bar)
     except KeyboardInterrupt:
