@@ -285,11 +285,12 @@ class Controller:
         return self._current
 
     def _ready(self, support: SupportRegion) -> _Slot:
-        """The current slot, evaluated for *support*."""
+        """The current slot, evaluated for *support* (a region equal to the last one, rebuilt
+        by the caller each tick, is the same region: nothing is evaluated again)."""
         slot = self._current_slot()
-        if support is not self._support:
+        if support is not self._support and support != self._support:
             self._set_support(support)
-        if slot.support is not support:
+        if slot.support is not self._support:
             self._evaluate(slot)
         return slot
 

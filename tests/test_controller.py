@@ -221,6 +221,24 @@ def test_controller_follows_support_changes(biped):
         state = reference.next_state
 
 
+def test_an_equal_support_rebuilt_each_tick_is_the_same_region(biped):
+    """A caller that builds a new but equal Interval every tick gets the same steps as one
+    that passes the same object (and the kernel is not asked to evaluate twice)."""
+    q0, target = step_prep_target(biped)
+    support = target.support
+    assert isinstance(support, Interval)
+    same, rebuilt = Controller(biped), Controller(biped)
+    same.reset(q0)
+    rebuilt.reset(q0)
+    first = Interval(support.lo, support.hi, support.contacts)
+    for k in range(30):
+        a = same.step(target)
+        b = rebuilt.step(Target(target.task, first if k == 0 else Interval(support.lo, support.hi,
+                                                                            support.contacts)))
+        assert np.array_equal(a.q_next, b.q_next) and a.status is b.status, k
+    assert rebuilt._support is first, "an equal region should not replace the one evaluated"
+
+
 def test_steps_do_not_share_arrays(biped):
     """A ControlStep keeps its values when the controller moves on (no buffer aliasing),
     and the configurations it reports are read-only."""
