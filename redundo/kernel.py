@@ -11,13 +11,16 @@ calls. tests/test_controller.py holds them equal to the reference modules.
 Inputs are the raw kinematics of one configuration (:class:`redundo.controller.Controller`
 reads them from Pinocchio, once per step):
 
-- ``pos`` (k, 3), ``rot`` (k, 3, 3), ``jac`` (k, 6, nv): world positions, orientations and
-  LOCAL_WORLD_ALIGNED Jacobians of k frames, in this order: the feet, the chassis, the hip
-  of each leg;
+- ``H`` (k, 4, 4): the world placements of k frames, in this order: the feet, the chassis,
+  the hip of each leg; their LOCAL_WORLD_ALIGNED Jacobians ``jac`` (k, 6, nv) come from
+  Pinocchio's world joint Jacobians ``data.J`` (:func:`frame_jacobians`);
 - ``com`` (3,), ``jcom`` (3, nv): the centre of mass of all links and its Jacobian.
 
 The objective is a table of families (see :data:`FAMILIES`), each present at most once
 with its weight; the rows each family gives are laid out in :func:`row_count`'s order.
+Per step the controller makes two calls: :func:`evaluate_slot` at the configuration a step
+leads to (frame Jacobians, :func:`evaluate`, :func:`prepare`), and :func:`direction` once
+the next target is known.
 """
 
 from __future__ import annotations
@@ -26,7 +29,8 @@ import numpy as np
 from numba import njit
 
 __all__ = ["FAMILIES", "COM", "TILT", "HEIGHT", "JOINTS", "INCIDENCE", "row_count", "frame_jacobians",
-           "evaluate", "prepare", "bounds", "direction", "strictly_inside", "all_finite", "clip_to_box"]
+           "evaluate", "prepare", "evaluate_slot", "bounds", "direction", "strictly_inside", "all_finite",
+           "clip_to_box"]
 
 FAMILIES = ("com", "tilt", "height", "joints", "incidence")
 """The constraint families the kernel knows, by index."""
