@@ -41,6 +41,7 @@ import numpy as np
 from . import __version__, kernel
 from .biped import BipedParameters, write_biped
 from .controller import Controller
+from .documents import read_document
 from .errors import InputError
 from .law import LawParameters, RedundancyLaw, Target
 from .objective import default_objective
@@ -319,14 +320,7 @@ def table(result: dict[str, Any]) -> str:
 
 def read_result(path: Path) -> dict[str, Any]:
     """A benchmark result written by ``--json``."""
-    import json
-
-    try:
-        result = json.loads(Path(path).read_text())
-    except OSError as exc:
-        raise InputError(f"benchmark result {path}: cannot be read ({exc.strerror})") from exc
-    except json.JSONDecodeError as exc:
-        raise InputError(f"benchmark result {path}: not JSON ({exc})") from exc
+    result = read_document(path, "benchmark result", InputError, "json")
     missing = [k for k in ("floor", "redundo_qp", "breakdown", "ratios", "variants", "robots3d")
                if not isinstance(result, dict) or k not in result]
     if missing:

@@ -55,6 +55,7 @@ from pathlib import Path
 from typing import Any
 
 from . import __version__
+from .documents import read_document
 from .errors import InputError, RunLogError
 
 __all__ = ["FORMAT", "RunLog", "write", "read", "sha256_of", "file_record", "STATUSES", "STEP_KEYS"]
@@ -156,14 +157,7 @@ def write(path: str | Path, log: RunLog, every: int = 1) -> Path:
 
 def read(path: str | Path) -> RunLog:
     """Read a run log back, checking its format version and structure."""
-    path = Path(path)
-    if not path.is_file():
-        raise RunLogError(f"run log {str(path)!r} does not exist")
-    try:
-        document = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise RunLogError(f"run log {str(path)!r} is not valid JSON (truncated?): {exc}") from exc
-    return from_dict(document, source=str(path))
+    return from_dict(read_document(path, "run log", RunLogError, "json"), source=str(Path(path)))
 
 
 def from_dict(document: Any, source: str = "<run log>") -> RunLog:

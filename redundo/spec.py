@@ -59,11 +59,11 @@ Both tables are checked against the URDF when the robot is loaded
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from .documents import read_document
 from .errors import SpecError
 
 __all__ = ["Sole", "Foot", "Leg", "Spec", "load_spec", "parse_spec", "PENALTY_TERMS", "BASE_KINDS"]
@@ -327,10 +327,5 @@ def parse_spec(data: dict[str, Any], source: str = "<spec>", path: Path | None =
 def load_spec(path: str | Path) -> Spec:
     """Read and validate a spec file."""
     path = Path(path)
-    if not path.is_file():
-        raise SpecError(f"spec file {str(path)!r} does not exist")
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise SpecError(f"spec file {str(path)!r} is not valid TOML: {exc}") from exc
+    data = read_document(path, "spec file", SpecError, "toml")
     return parse_spec(data, source=str(path), path=path.resolve())

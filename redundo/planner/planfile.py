@@ -42,7 +42,6 @@ target region), ``com_margin`` [m] (> 0 inside), ``tilt`` [rad], ``height`` [m],
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -51,6 +50,7 @@ from typing import Any
 import numpy as np
 
 from .. import __version__
+from ..documents import read_document
 from ..robot import Robot
 from ..runlog import file_record, sha256_of, write_json_atomic
 from .errors import PlanFileError
@@ -155,15 +155,7 @@ def _samples(value: Any, where: str, nq: int, source: str) -> list[dict[str, Any
 
 def read_plan(path: str | Path) -> PlanFile:
     """Read a plan file back, checking its format version and structure."""
-    path = Path(path)
-    source = str(path)
-    if not path.is_file():
-        raise PlanFileError(f"plan file {source!r} does not exist")
-    try:
-        document = json.loads(path.read_text())
-    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
-        raise PlanFileError(f"plan file {source!r} is not valid JSON (truncated?): {exc}") from exc
-    return from_dict(document, source)
+    return from_dict(read_document(path, "plan file", PlanFileError, "json"), str(Path(path)))
 
 
 def from_dict(document: Any, source: str = "<plan>") -> PlanFile:

@@ -45,13 +45,13 @@ import inspect
 import itertools
 import json
 import math
-import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
 from ..biped import BipedParameters
+from ..documents import read_document
 from ..errors import RedundoError
 from ..gait.schedule import GaitParameters
 from ..law import SOLVERS
@@ -279,11 +279,6 @@ def load_grid(path: str | Path, scenario: str) -> Grid:
 
     get_scenario(scenario)  # an unknown scenario: its own clear error
     path = Path(path)
-    if not path.is_file():
-        raise GridError(f"grid file {str(path)!r} does not exist")
-    try:
-        data = tomllib.loads(path.read_text())
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise GridError(f"grid file {str(path)!r} is not valid TOML: {exc}") from exc
+    data = read_document(path, "grid file", GridError, "toml")
     grid = parse_grid(data, scenario, str(path), path.resolve().parent)
     return Grid(grid.scenario, grid.columns, grid.tasks, path.resolve())
