@@ -20,11 +20,11 @@ from __future__ import annotations
 import argparse
 import hashlib
 import math
-import os
 import sys
 from pathlib import Path
 from typing import Any
 
+from ..arguments import check_output
 from ..errors import InputError, RedundoError, RunLogError
 from .export import HTML_SUFFIXES
 from .scene import TIME_MODES
@@ -86,20 +86,6 @@ def add_view_command(commands: argparse._SubParsersAction) -> None:  # type: ign
     view.set_defaults(handler=view_command)
 
 
-def _check_html(path: Path) -> None:
-    """Refuse an HTML output before any work."""
-    if path.suffix.lower().lstrip(".") not in HTML_SUFFIXES:
-        raise InputError(f"--html {str(path)!r}: unknown suffix {path.suffix!r}; valid: "
-                         + ", ".join("." + s for s in HTML_SUFFIXES))
-    if path.is_dir():
-        raise InputError(f"--html {str(path)!r} is a folder; give a file path")
-    existing = path.parent if str(path.parent) else Path(".")
-    while not existing.exists():
-        existing = existing.parent
-    if not existing.is_dir() or not os.access(existing, os.W_OK):
-        raise InputError(f"--html {str(path)!r}: cannot write into {str(existing)!r}")
-
-
 def _recorded_path(header: dict[str, Any], key: str) -> Path | None:
     record = header.get(key)
     if record is None:
@@ -149,7 +135,7 @@ def view_command(args: argparse.Namespace) -> int:
     if args.port is not None and not args.live:
         raise InputError(f"--port {args.port} applies to --live only")
     if args.html is not None:
-        _check_html(args.html)
+        check_output(args.html, "--html", HTML_SUFFIXES)
     log = None
     if args.run is not None:
         log = runlog.read(args.run)
@@ -160,7 +146,7 @@ def view_command(args: argparse.Namespace) -> int:
     if html is None and not args.live:
         html = (args.run.with_suffix(".html") if args.run is not None
                 else Path(f"{robot.urdf_path.stem}-stance.html"))
-        _check_html(html)
+        check_output(html, "--html", HTML_SUFFIXES)
     q = _stance(robot) if log is None else robot.neutral()
     title = f"{robot.model.name} - stance"
     if html is not None:
