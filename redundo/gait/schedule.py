@@ -19,8 +19,8 @@ from ..robot import Robot
 from .terrain import Terrain
 from .trajectory import FeetTrajectory, swing_profile
 
-__all__ = ["GaitParameters", "mean_link_length", "leg_length", "leg_lengths", "climb_step_trajectory",
-           "walk_trajectory", "hold_trajectory", "crawl_order", "crawl_trajectory"]
+__all__ = ["GaitParameters", "mean_link_length", "leg_length", "leg_lengths", "stride_length",
+           "climb_step_trajectory", "walk_trajectory", "hold_trajectory", "crawl_order", "crawl_trajectory"]
 
 
 def _leg_segments(robot: Robot) -> list[list[float]]:
@@ -50,6 +50,16 @@ def leg_lengths(robot: Robot) -> list[float]:
 def leg_length(robot: Robot) -> float:
     """The shortest leg's length, hip to foot [m]."""
     return min(leg_lengths(robot))
+
+
+def stride_length(robot: Robot, params: GaitParameters) -> float:
+    """The stride of the walk and the crawl [m]: ``params.stride``, by default 0.6 l; it
+    must be > 0 and shorter than the legs."""
+    stride = params.length("stride", mean_link_length(robot), 0.6)
+    reach = leg_length(robot)
+    if not 0 < stride < reach:
+        raise InputError(f"stride = {stride!r} m: must be > 0 and shorter than the legs ({reach:.4g} m)")
+    return stride
 
 
 @dataclass(frozen=True)
@@ -213,10 +223,7 @@ def walk_trajectory(robot: Robot, start: np.ndarray, strides: int, params: GaitP
     rear, front = _two_feet(robot, start)
     feet = robot.spec.foot_names
     l = mean_link_length(robot)
-    stride = params.length("stride", l, 0.6)
-    reach = leg_length(robot)
-    if not 0 < stride < reach:
-        raise InputError(f"stride = {stride!r} m: must be > 0 and shorter than the legs ({reach:.4g} m)")
+    stride = stride_length(robot, params)
     clearance = params.length("clearance", l, 0.2)
     terrain = Terrain.flat(ground)
     b = _Builder(feet, start, params.dt)
@@ -293,10 +300,7 @@ def crawl_trajectory(robot: Robot, start: np.ndarray, cycles: int, params: GaitP
     if sorted(order) != sorted(feet):
         raise InputError(f"crawl order {list(order)}: must name each of the feet {list(feet)} once")
     l = mean_link_length(robot)
-    stride = params.length("stride", l, 0.6)
-    reach = leg_length(robot)
-    if not 0 < stride < reach:
-        raise InputError(f"stride = {stride!r} m: must be > 0 and shorter than the legs ({reach:.4g} m)")
+    stride = stride_length(robot, params)
     clearance = params.length("clearance", l, 0.2)
     if not clearance > 0:
         raise InputError(f"clearance = {clearance!r} m: a crawl's swing must leave the ground (> 0)")

@@ -26,7 +26,7 @@ from ..gait.schedule import (
     crawl_order,
     crawl_trajectory,
     hold_trajectory,
-    mean_link_length,
+    stride_length,
     walk_trajectory,
 )
 from ..gait.terrain import Terrain
@@ -98,14 +98,13 @@ def scenario_setup(robot: Robot, scenario: str, *, gait: GaitParameters | None =
     elif scenario == "walk":
         trajectory, terrain = walk_trajectory(robot, start_feet(robot), strides, gait)
         options["strides"] = strides
-        options["stride"] = gait.length("stride", mean_link_length(robot), 0.6)
+        options["stride"] = stride_length(robot, gait)
         law = parameters or LawParameters()
     elif scenario == "crawl":
         start = start_feet(robot)
         order = crawl_order(robot, start)
         trajectory, terrain = crawl_trajectory(robot, start, cycles, gait, order)
-        options.update(cycles=cycles, stride=gait.length("stride", mean_link_length(robot), 0.6),
-                       order=list(order))
+        options.update(cycles=cycles, stride=stride_length(robot, gait), order=list(order))
         law = parameters or LawParameters()
     else:
         # gait_scenarios.disturbance's defaults: stand on the first foot, the others lifted

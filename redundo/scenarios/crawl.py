@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import asdict
 from typing import Any
 
-from ..gait.schedule import GaitParameters, crawl_order, crawl_trajectory, mean_link_length
+from ..gait.schedule import GaitParameters, crawl_order, crawl_trajectory, stride_length
 from ..law import LawParameters
 from ..robot import Robot
 from ..runlog import RunLog
@@ -43,7 +43,7 @@ def crawl(robot: Robot, *, solver: str = "qp", steps: int = 2000, parameters: La
     order = crawl_order(robot, start) if order is None else tuple(order)
     trajectory, terrain = crawl_trajectory(robot, start, cycles, gait, order)
     parameters = with_velocity_bound(parameters, gait)
-    stride = gait.length("stride", mean_link_length(robot), 0.6)
+    stride = stride_length(robot, gait)
     log = run_trajectory(robot, trajectory, terrain, scenario="crawl", solver=solver, parameters=parameters,
                          iterations=gait.iterations, final_steps=steps, massless_legs=massless_legs,
                          header={"gait": asdict(gait), "cycles": cycles, "stride": stride,

@@ -21,6 +21,7 @@ from ..gait.schedule import (
     climb_step_trajectory,
     hold_trajectory,
     mean_link_length,
+    stride_length,
     walk_trajectory,
 )
 from ..gait.terrain import Step, Terrain
@@ -88,7 +89,7 @@ def walk(robot: Robot, *, solver: str = "qp", steps: int = 2000, parameters: Law
     see :func:`~redundo.scenarios.gait_run.run_trajectory`)."""
     gait = gait or GaitParameters()
     trajectory, terrain = walk_trajectory(robot, start_feet(robot), strides, gait)
-    stride = gait.length("stride", mean_link_length(robot), 0.6)
+    stride = stride_length(robot, gait)
     return run_trajectory(robot, trajectory, terrain, scenario="walk", solver=solver,
                           parameters=with_velocity_bound(parameters, gait), iterations=gait.iterations,
                           final_steps=steps, massless_legs=massless_legs,
