@@ -44,11 +44,9 @@ def row_count(present: np.ndarray, n_support: int, n_tilt: int, n_joints: int, n
 
 
 @njit(cache=True)
-def _solve_euler_rates(R: np.ndarray, omega: np.ndarray, out: np.ndarray) -> None:
+def _solve_euler_rates(yaw: float, pitch: float, omega: np.ndarray, out: np.ndarray) -> None:
     """out[0:3] = (yaw, pitch, roll) rates from world angular Jacobian rows *omega* (3, nv):
     E(yaw, pitch) rates = omega for ZYX Euler angles (as redundo.state)."""
-    yaw = np.arctan2(R[1, 0], R[0, 0])
-    pitch = np.arcsin(min(1.0, max(-1.0, -R[2, 0])))
     cy, sy, cp, sp = np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch)
     # E = [[0, -sy, cy cp], [0, cy, sy cp], [1, 0, -sp]] (columns: yaw', pitch', roll'),
     # solved by hand: rows 0 and 1 combined give roll' and pitch', row 2 then yaw'.
@@ -134,6 +132,8 @@ def evaluate(q, H, jac, com, jcom, layout, task_rows, present, weights, support,
     exponent, kappa, pa, pb, pc = params[6], params[7], params[8], params[9], params[10]
     chassis = n_feet
     euler = np.empty((3, nv))
+    angles = (0.0, 0.0, 0.0)
+    euler_of = -1  # the foot whose angles and rates `angles` and `euler` hold
     # -- the feet task f(q) and J (redundo.state.compute_state)
     for i in range(task_rows.shape[0]):
         f, r = task_rows[i, 0], task_rows[i, 1]
@@ -145,10 +145,12 @@ def evaluate(q, H, jac, com, jcom, layout, task_rows, present, weights, support,
             task[i] = np.arctan2(H[f, 0, 2], H[f, 2, 2])
             for j in range(nv):
                 task_jac[i, j] = jac[f, 4, j]
-        else:  # roll, pitch, yaw of the foot (rows 3, 4, 5)
-            roll, pitch, yaw = _euler(H[f])
-            _solve_euler_rates(H[f], jac[f, 3:], euler)
-            task[i] = (roll, pitch, yaw)[r - 3]
+        else:  # roll, pitch, yaw of the foot (rows 3, 4, 5), computed once per foot
+            if f != euler_of:
+                angles = _euler(H[f])
+                _solve_euler_rates(angles[2], angles[1], jac[f, 3:], euler)
+                euler_of = f
+            task[i] = angles[r - 3]
             for j in range(nv):
                 task_jac[i, j] = euler[2 - (r - 3), j]
     # -- the inequalities, family by family
@@ -174,7 +176,7 @@ def evaluate(q, H, jac, com, jcom, layout, task_rows, present, weights, support,
             row += 2
         else:
             roll, pitch, yaw = _euler(R)
-            _solve_euler_rates(R, jac[chassis, 3:], euler)
+            _solve_euler_rates(yaw, pitch, jac[chassis, 3:], euler)
             _interval(roll, euler[2], tilt_lo, tilt_hi, row, 2, s, ds)
             _interval(pitch, euler[1], tilt_lo, tilt_hi, row + 1, 2, s, ds)
             for k in range(4):
