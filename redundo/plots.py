@@ -16,9 +16,21 @@ import pinocchio as pin
 from .robot import Robot
 from .runlog import RunLog
 
-__all__ = ["plot_run", "plot_gait", "posture_segments", "FIGURE_SUFFIXES"]
+__all__ = ["plot_run", "plot_gait", "posture_segments", "save_figure", "FIGURE_SUFFIXES"]
 
 FIGURE_SUFFIXES = ("png", "svg", "pdf")
+
+
+def save_figure(fig: Any, path: str | Path, dpi: int) -> Path:
+    """Write matplotlib figure *fig* to *path* (its suffix gives the format), making its
+    folder, and close it."""
+    import matplotlib.pyplot as plt
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
 
 
 def posture_segments(robot: Robot, q: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -117,11 +129,7 @@ def plot_run(robot: Robot, log: RunLog, path: str | Path) -> Path:
     _draw_posture(left, robot, log.steps[0], f"initial (k = {log.steps[0]['k']})")
     _draw_posture(right, robot, log.final, f"final (k = {log.final['k']})")
     fig.suptitle(f"{log.header['scenario']} - {log.header['robot']} - solver {log.header['solver']}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=90)
 
 
 def _key_steps(log: RunLog, most: int = 8) -> list[dict[str, Any]]:
@@ -173,8 +181,4 @@ def plot_gait(robot: Robot, log: RunLog, path: str | Path) -> Path:
     ax.set_ylabel("margin [m]")
     ax.legend(loc="lower right", fontsize=8)
     fig.suptitle(f"{log.header['scenario']} - {log.header['robot']} - solver {log.header['solver']}")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=80)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=80)

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+from ..plots import save_figure
 from .planfile import PlanFile
 
 __all__ = ["plot_plan"]
@@ -64,7 +65,4 @@ def plot_plan(plan: PlanFile, path: str | Path,
         if k // columns == rows - 1:
             sub.set_xlabel("sample n", fontsize=8)
     figure.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    figure.savefig(path, dpi=110)
-    plt.close(figure)
-    return path
+    return save_figure(figure, path, dpi=110)

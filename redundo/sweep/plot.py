@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from ..plots import save_figure
 from .errors import SweepError
 
 __all__ = ["plot_stable_region", "cell_categories", "COMPARE"]
@@ -92,8 +93,4 @@ def plot_stable_region(rows: Sequence[dict[str, Any]], x: str, y: str, path: str
     ax.legend(handles=[Patch(facecolor=colours[c], label=c) for c in used], loc="upper center",
               bbox_to_anchor=(0.5, -0.18), ncol=1, fontsize=8, frameon=False)
     ax.set_title(title or f"stable region over {x} x {y} ({len(rows)} runs)", fontsize=10)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=90)
