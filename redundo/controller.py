@@ -39,7 +39,7 @@ import pinocchio as pin
 from . import kernel
 from .constraints import CenterOfMassInSupport, ChassisHeight, ChassisTilt, JointSectors, LegIncidence
 from .errors import InputError
-from .law import SOLVERS, BoundedQP, LawParameters, StepStatus, Target
+from .law import SOLVERS, BoundedQP, LawParameters, StepStatus, Target, box_tables
 from .objective import Objective, default_objective
 from .robot import Robot
 from .state import KinematicState, compute_state
@@ -172,19 +172,13 @@ class Controller:
                                 dtype=np.int64)
         self._feet = np.array([len(robot.feet_frames), m // len(robot.feet_frames),
                                2 if robot.planar else 3], dtype=np.int64)
-        step_limit = (robot.velocity_limit * p.dt if p.dt is not None
-                      else np.full(len(robot.actuated_v), np.inf))
-        self._box_index = np.ascontiguousarray(np.column_stack([robot.actuated_q, robot.actuated_v]),
-                                               dtype=np.int64)
-        self._box_range = np.ascontiguousarray(
-            np.column_stack([robot.joint_lower, robot.joint_upper, step_limit]), dtype=float)
-        self._max_step = p.max_step if p.max_step is not None else 0.0
+        self._box_index, self._box_range, max_step = box_tables(robot, p)
         self._slots = [_Slot(len(self._frames), nv, m) for _ in range(3)]
         self._current: _Slot | None = None
         self._task_step = np.zeros(nv)
         self._direction = np.zeros(4)
         self._e = np.zeros(m)
-        self._box = np.array([float(solver == "qp"), float(p.joint_limits), self._max_step])
+        self._box = np.array([float(solver == "qp"), float(p.joint_limits), max_step])
         self._lb = np.full(nv, -np.inf)
         self._ub = np.full(nv, np.inf)
         self._support_rows = np.zeros((0, 4))

@@ -428,7 +428,7 @@ def prepare(J, gradient, ds, curvature, nrows, winv, params, JW, L, null_directi
 
 @njit(cache=True)
 def bounds(q, box_index, box_range, joint_limits, max_step, lb, ub):
-    """The QP's hard box on dq at q (RedundancyLaw._bounds): joint limits (if
+    """The QP's hard box on dq at q (tables from redundo.law.box_tables): joint limits (if
     *joint_limits*), |dq| <= max_step (if > 0) and each actuated joint's step limit
     (velocity limit x dt; inf: none), never excluding 0. ``box_index`` (n, 2) = (q index,
     v index) and ``box_range`` (n, 3) = (lower, upper, step limit) of the actuated joints."""

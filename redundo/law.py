@@ -52,7 +52,7 @@ from .state import KinematicState, compute_state
 from .support import SupportRegion
 
 __all__ = ["StepStatus", "LawParameters", "Target", "StepResult", "Analysis", "RedundancyLaw",
-           "BoundedQP", "SOLVERS"]
+           "BoundedQP", "box_tables", "SOLVERS"]
 
 SOLVERS = ("qp", "law")
 
@@ -293,6 +293,21 @@ class _ProxQP:
         return None, str(status).rsplit(".", 1)[-1]
 
 
+def box_tables(robot: Robot, parameters: LawParameters) -> tuple[np.ndarray, np.ndarray, float]:
+    """What :func:`redundo.kernel.bounds` needs for the QP's hard box on dq: (q index,
+    v index) and (lower limit, upper limit, step limit) of each actuated joint, the step
+    limit being the URDF's velocity limit x ``dt`` (inf without ``dt``), and ``max_step``
+    (0: none). The box keeps q within the joint limits (if ``joint_limits``), |dq_j| within
+    the step limit and max_step, and never excludes dq = 0 (a configuration already outside
+    a limit may step back towards it, not further out)."""
+    step_limit = (robot.velocity_limit * parameters.dt if parameters.dt is not None
+                  else np.full(len(robot.actuated_v), np.inf))
+    index = np.ascontiguousarray(np.column_stack([robot.actuated_q, robot.actuated_v]), dtype=np.int64)
+    ranges = np.ascontiguousarray(np.column_stack([robot.joint_lower, robot.joint_upper, step_limit]),
+                                  dtype=float)
+    return index, ranges, parameters.max_step if parameters.max_step is not None else 0.0
+
+
 class BoundedQP:
     """The step's QP with its hard box, through ProxSuite (used by both RedundancyLaw and
     :class:`redundo.controller.Controller`, after their bound-free shortcut).
@@ -369,6 +384,7 @@ class RedundancyLaw:
         self.qp_recorder: Callable[[dict[str, Any]], None] | None = None
         """If set, called with every QP handed to ProxSuite (the benchmark's replay)."""
         self._qp = BoundedQP(self.weights, m, self.parameters)
+        self._box = box_tables(robot, self.parameters)
 
     # ------------------------------------------------------------------ shared
     def analyse(self, state: KinematicState, target: Target, penalty: PenaltyValue) -> Analysis:
@@ -430,24 +446,10 @@ class RedundancyLaw:
         return task - zeta * null
 
     def _bounds(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        n = self.robot.nv
-        lb = np.full(n, -np.inf)
-        ub = np.full(n, np.inf)
-        p = self.parameters
-        if p.joint_limits:
-            qa = q[self.robot.actuated_q]
-            lb[self.robot.actuated_v] = self.robot.joint_lower - qa
-            ub[self.robot.actuated_v] = self.robot.joint_upper - qa
-        if p.max_step is not None:
-            lb = np.maximum(lb, -p.max_step)
-            ub = np.minimum(ub, p.max_step)
-        if p.dt is not None:
-            v = self.robot.velocity_limit * p.dt
-            lb[self.robot.actuated_v] = np.maximum(lb[self.robot.actuated_v], -v)
-            ub[self.robot.actuated_v] = np.minimum(ub[self.robot.actuated_v], v)
-        # A configuration already outside a limit may step back towards it, not further out.
-        lb = np.minimum(lb, 0.0)
-        ub = np.maximum(ub, 0.0)
+        """The QP's hard box on dq at q (:func:`box_tables`, :func:`redundo.kernel.bounds`)."""
+        lb, ub = np.empty(self.robot.nv), np.empty(self.robot.nv)
+        index, ranges, max_step = self._box
+        kernel.bounds(q, index, ranges, self.parameters.joint_limits, max_step, lb, ub)
         return lb, ub
 
     def solve_qp(self, analysis: Analysis, zeta: float,
