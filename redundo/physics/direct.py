@@ -8,7 +8,8 @@ the ground), what does not change from one step to the next:
 
 - the **layout** of the contact points (which foot each corner belongs to, its offsets in
   the sole's own axes, the sums that give each foot's total force), so that the points, their
-  Jacobians J_c = J_v - [r]_x J_w and the results are a few array operations, not a loop;
+  Jacobians J_c = J_v - [r]_x J_w and the results are a few compiled loops
+  (:mod:`redundo.law.kernel.statics`), not Python's;
 - the objective's P of the least-force objective (a constant diagonal per contact set);
 - the friction pyramid's G, rebuilt only when the contact normals or tangents change (a foot
   that turns about the ground's normal; on level or uniformly sloped ground never otherwise);
@@ -57,7 +58,6 @@ EXACT = 1e-10
 """largest equilibrium residual (units of M g) of an equality-constrained optimum taken as the QP's
 answer (see :func:`equality_optimum`): ten times below the QP's own eps_abs."""
 
-_NEXT, _AFTER = [1, 2, 0], [2, 0, 1]
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
 
 
@@ -110,85 +110,45 @@ class ContactLayout:
         """(nfeet, n): each foot's total force = sums @ the points' world forces."""
         self.sums[self.point_foot, np.arange(n)] = 1.0
         self.contact_feet, self.first = np.unique(self.point_foot, return_index=True)
-        self.normal = terrain.normal_at(0.0)  # the ground's normal does not depend on x (Terrain)
+        # the ground's normal does not depend on x (Terrain)
+        self.normal = np.ascontiguousarray(terrain.normal_at(0.0), dtype=float)
         self.normals = np.ascontiguousarray(np.broadcast_to(self.normal[rows], (n, d)))
-        self.normal3 = np.broadcast_to(self.normal, (len(self.contact_feet), 3))
         directions, self.mu_face = pyramid(d, friction, faces)
         self.directions = directions
-        # the points' Jacobians: J_c = [I, -[r]_x] J_foot, one (n 3, nc 6) matrix B of the offsets r
-        self._B = np.zeros((n, 3, len(feet), 6))
-        self._B[np.arange(n), :, slot, :3] = np.eye(3)
-        self._n_index = np.arange(n)
-        self._zero = np.zeros((n, 3))
-        self._point_B = self._B[:, self.rows].reshape(n * d, -1) if not self.local.any() else None
-        self._fixed: tuple[np.ndarray, ...] | None = None
-        self._fixed_G: np.ndarray | None = None
-        if robot.planar:  # the sole's direction is the ground's: every offset fixed, so are the cones
-            n3 = self.normal
-            t1 = np.broadcast_to(np.array([n3[2], 0.0, -n3[0]]), (len(feet), 3))
-            self._fixed = self._offsets(t1)
-            self._fixed_G = cone_matrix(self.normals, self._fixed[2], directions, self.mu_face)
+        self.rows_index = np.array(rows, dtype=np.int64)
+        """*rows* as an array (for the compiled code)."""
         self.embed = np.eye(3)[rows]
         """(dim, 3): a force's world components from its force coordinates."""
         self.P: np.ndarray | None = None
         """the least-force objective's P (None until used)."""
+        self.diagonal: np.ndarray | None = None
+        """its diagonal."""
         self.G: np.ndarray | None = None
         self.cone_key = b""
         self.qp: DirectQP | None = None
         self.last: tuple[bytes, bytes, float, Any] | None = None
         """(q bytes, g bytes, M g, result) of the last solve (see the module doc)."""
 
-    def _offsets(self, t1: np.ndarray) -> tuple[np.ndarray, ...]:
-        """(r, B, tangent) for the feet's first ground tangents *t1* (nc, 3)."""
-        n3 = self.normal
-        t2 = n3[_NEXT] * t1[:, _AFTER] - n3[_AFTER] * t1[:, _NEXT]  # n x t1
-        slot, i = self.slot, self._n_index
-        if self._point_B is not None:  # point feet: no offset, whatever the tangents
-            r, B = self._zero, self._point_B
-        else:
-            r = self.local[:, :1] * t1[slot] + self.local[:, 1:2] * t2[slot]  # (n, 3)
-            full = self._B.copy()
-            # -[r]_x = [[0, rz, -ry], [-rz, 0, rx], [ry, -rx, 0]]
-            full[i, 0, slot, 4], full[i, 0, slot, 5] = r[:, 2], -r[:, 1]
-            full[i, 1, slot, 3], full[i, 1, slot, 5] = -r[:, 2], r[:, 0]
-            full[i, 2, slot, 3], full[i, 2, slot, 4] = r[:, 1], -r[:, 0]
-            B = full[:, self.rows].reshape(self.n * self.dim, -1)
-        rows = self.rows
-        tangent = (t1[slot][:, None, rows] if self.planar else np.stack([t1[slot], t2[slot]], axis=1))
-        return r, B, np.ascontiguousarray(tangent)
-
     def points(self, feet_position: np.ndarray, feet_rotation: np.ndarray | None,
                feet_jacobian: np.ndarray) -> ContactPoints:
         """The points for the contact feet (in *contacts*' order) at world positions (nc, 3),
         rotations (nc, 3, 3) (None for a planar robot) and LOCAL_WORLD_ALIGNED Jacobians
-        (nc, 6, nv), as :func:`~redundo.physics.contacts.contact_points` gives them."""
-        if self._fixed is not None:
-            r, B, tangent = self._fixed
-        else:
-            assert feet_rotation is not None
-            n3 = self.normal
-            x_axes = feet_rotation[:, :, 0]  # (nc, 3)
-            heading = x_axes - (x_axes @ n3)[:, None] * n3  # the foot frame's x on the ground
-            norms = np.sqrt(np.einsum("ij,ij->i", heading, heading))
-            vertical = norms < 1e-9
-            if vertical.any():  # a foot frame pointing its x along the normal
-                heading[vertical] = np.array([1.0, 0.0, 0.0]) - n3[0] * n3
-                norms[vertical] = np.linalg.norm(heading[vertical], axis=1)
-            r, B, tangent = self._offsets(heading / norms[:, None])
-        nv = feet_jacobian.shape[-1]
-        jacobian = (B @ feet_jacobian.reshape(-1, nv)).reshape(self.n, self.dim, nv)
-        return ContactPoints(self.point_foot, feet_position[self.slot] + r, self.normals, tangent, jacobian)
+        (nc, 6, nv), as :func:`~redundo.physics.contacts.contact_points` gives them (compiled:
+        :func:`redundo.law.kernel.statics.contact_points`)."""
+        placement = np.zeros((len(self.feet), 4, 4))
+        placement[:, :3, 3] = feet_position
+        if feet_rotation is not None:
+            placement[:, :3, :3] = feet_rotation
+        return self.points_at(placement, np.ascontiguousarray(feet_jacobian, dtype=float))
 
-    def cone_excess(self, points: ContactPoints, x: np.ndarray) -> float:
-        """max(G x) (without G where the cones turn with the feet): the largest of each point's
-        -n.f and its pyramid's faces."""
-        if self._fixed_G is not None:
-            return float((self._fixed_G @ x).max())
-        f = x.reshape(self.n, self.dim)
-        normal = np.einsum("nd,nd->n", points.normal, f)
-        tangential = np.einsum("ntd,nd->nt", points.tangent, f)
-        faces = tangential @ self.directions.T - self.mu_face * normal[:, None]
-        return float(max((-normal).max(), faces.max()))
+    def points_at(self, placement: np.ndarray, feet_jacobian: np.ndarray) -> ContactPoints:
+        """:meth:`points` of the contact feet's homogeneous placements (nc, 4, 4)."""
+        from ..law.kernel import statics as compiled
+
+        position, tangent, jacobian = compiled.contact_points(placement, feet_jacobian, self.slot, self.local,
+                                                              self.normal, self.rows_index, self.planar)
+        return ContactPoints(self.point_foot, position, self.normals, tangent,
+                             jacobian.reshape(self.n, self.dim, -1))
 
 
 class DirectQP:

@@ -55,7 +55,8 @@ The QP goes through **qpsolvers**, the backend a user's choice (``solver``, Prox
 default ``proxqp`` goes instead (``direct``, the default) through ProxSuite's own dense API,
 one reused warm-started problem per contact set, and takes no solver at all where the
 answer is known exactly: the equality-constrained optimum when it is inside every cone, the
-last answer when the QP is bytes-equal (:mod:`redundo.physics.direct`; the same answers,
+last answer when the QP is bytes-equal (:mod:`redundo.physics.direct`; the arithmetic around
+the solver compiled, :mod:`redundo.law.kernel.statics`; the same answers,
 tests/test_statics_fast.py). Its status is always read: a QP the solver does not solve, or
 whose answer does not satisfy the equilibrium and the cones to 1e-6 M g when checked here,
 is **no static equilibrium** (:attr:`StaticsResult.equilibrium` false, with the solver's
@@ -192,6 +193,7 @@ class Statics:
         self.joint_names = joint_names(robot)
         self._lever = mean_link_length(robot)
         self._data = robot.model.createData()
+        self._gravity = float(np.linalg.norm(robot.model.gravity.linear))
         self._tolerances = SOLVER_TOLERANCES.get(p.solver, {})
         self._corners = sole_corners(robot)
         self._direct = p.solver == "proxqp" and p.direct
@@ -246,7 +248,8 @@ class Statics:
         return layout
 
     def _at_direct(self, q: np.ndarray, contacts: tuple[str, ...]) -> StaticsResult:
-        """:meth:`at` through ProxSuite's dense API (:mod:`redundo.physics.direct`)."""
+        """:meth:`at` through ProxSuite's dense API (:mod:`redundo.physics.direct`), the arithmetic
+        around it compiled (:mod:`redundo.law.kernel.statics`)."""
         robot, model, data = self.robot, self.robot.model, self._data
         layout = self._layout(contacts)
         gravity = pin.computeGeneralizedGravity(model, data, q).copy()
@@ -256,54 +259,76 @@ class Statics:
         if last is not None and last[:3] == key:  # the same QP: the same answer (module doc)
             self.reused += 1
             return last[3]
+        n, d, nb, nv = layout.n, layout.dim, robot.base_nv, robot.nv
+        if n == 0:
+            empty = _frozen(self._none(contacts, "no foot on the ground",
+                                       layout.points(np.zeros((0, 3)), None, np.zeros((0, 6, nv)))))
+            layout.last = (*key, empty)
+            return empty
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
-        frames = layout.frames
         oMf = data.oMf
-        position = np.array([oMf[f].translation for f in frames]).reshape(-1, 3)
-        rotation = None if robot.planar else np.array([oMf[f].rotation for f in frames])
+        frames = layout.frames
+        placement = np.array([oMf[f].homogeneous for f in frames])
         jacobian = np.array([pin.getFrameJacobian(model, data, f, _LWA) for f in frames])
-        points = layout.points(position, rotation, jacobian.reshape(len(frames), 6, robot.nv))
-        n, d, nb = layout.n, layout.dim, robot.base_nv
-        if n == 0:
-            result = self._none(contacts, "no foot on the ground", points)
-        else:
-            Jc = points.jacobian.reshape(n * d, robot.nv)
-            A = np.ascontiguousarray(Jc[:, :nb].T)
-            b = gravity[:nb] / weight
-            diagonal = None
-            if self.parameters.objective == "force":
-                if layout.P is None:
-                    layout.P = self._objective(Jc[:, nb:].T, gravity[nb:], weight, points)[0]
-                P, c, diagonal = layout.P, np.zeros(n * d), layout.P.diagonal()
-            else:
-                P, c = self._objective(Jc[:, nb:].T, gravity[nb:], weight, points)
-            x = equality_optimum(P, c, A, b, diagonal)
-            if (x is not None and math.isfinite(x.sum()) and float(np.abs(A @ x - b).max()) <= EXACT
-                    and layout.cone_excess(points, x) <= 0.0):  # no cone active: the QP's answer (direct)
+        b = gravity[:nb] / weight
+        result: StaticsResult | None = None
+        if self.parameters.objective == "force":
+            if layout.P is None or layout.diagonal is None:
+                layout.diagonal = _force_diagonal(d, n)
+                layout.P = np.diag(layout.diagonal)
+            from ..law.kernel import statics as compiled
+
+            (position, tangent, Jc, taken, torques, world, forces, ratio, worst, use, cop,
+             tz) = compiled.least_force_statics(
+                gravity, weight, nb, placement, jacobian, layout.slot, layout.local, layout.normal,
+                layout.normals, layout.rows_index, layout.planar, layout.diagonal, layout.directions,
+                layout.mu_face, EXACT, layout.point_foot, layout.contact_feet, len(robot.feet_frames),
+                self.friction, self._inverse_effort, self._any_effort)
+            points = ContactPoints(layout.point_foot, position, layout.normals, tangent, Jc.reshape(n, d, nv))
+            P, c = layout.P, np.zeros(n * d)
+            if taken:  # no cone active: the QP's answer (redundo.physics.direct)
                 self.unconstrained += 1
-                result = self._result(gravity, points, contacts, weight * x.reshape(n, d), weight, layout)
-            else:
-                cone_key = points.tangent.tobytes()
-                if layout.G is None or cone_key != layout.cone_key:
-                    layout.G, layout.cone_key = self._cones(points), cone_key
-                G = layout.G
-                if layout.qp is None:
-                    layout.qp = DirectQP(n * d, nb, len(G))
-                try:
-                    x, status = layout.qp.solve(P, c, A, b, G)
-                except Exception as exc:  # ProxSuite refusing its data: its message is the status
-                    layout.qp.reset()
-                    x, status = None, f"failed: {exc}"
-                result = self._accept(x, x is not None, status, A, b, G, gravity, weight, points, contacts,
-                                      layout)
+                result = StaticsResult(True, "solved", contacts, forces, torques, ratio,
+                                       self.joint_names[worst] if worst >= 0 else None, use, cop, tz, world,
+                                       points)
+        else:
+            points = layout.points_at(placement, jacobian)
+            Jc = points.jacobian.reshape(n * d, nv)
+            P, c = self._objective(Jc[:, nb:].T, gravity[nb:], weight, points)
+            x = equality_optimum(P, c, np.ascontiguousarray(Jc[:, :nb].T), b)
+            if (x is not None and math.isfinite(x.sum()) and float(np.abs(x @ Jc[:, :nb] - b).max()) <= EXACT
+                    and _cone_excess(self._layout_cones(layout, points), x) <= 0.0):
+                self.unconstrained += 1
+                result = self._result(gravity, points, contacts, weight * x, weight, layout)
+        if result is None:  # a cone is active: ProxSuite's QP
+            A = np.ascontiguousarray(Jc[:, :nb].T)
+            G = self._layout_cones(layout, points)
+            if layout.qp is None:
+                layout.qp = DirectQP(n * d, nb, len(G))
+            try:
+                x, status = layout.qp.solve(P, c, A, b, G)
+            except Exception as exc:  # ProxSuite refusing its data: its message is the status
+                layout.qp.reset()
+                x, status = None, f"failed: {exc}"
+            result = self._accept(x, x is not None, status, A, b, G, gravity, weight, points, contacts,
+                                  layout)
         result = _frozen(result)
         layout.last = (*key, result)
         return result
 
+    def _layout_cones(self, layout: ContactLayout, points: ContactPoints) -> np.ndarray:
+        """The cones' G of *layout*'s points, made again only when their tangents change."""
+        cone_key = points.tangent.tobytes()
+        if layout.G is None or cone_key != layout.cone_key:
+            layout.G, layout.cone_key = self._cones(points), cone_key
+        return layout.G
+
     def weight(self) -> float:
-        """M g of the model as it is now [N]."""
-        return float(pin.computeTotalMass(self.robot.model) * np.linalg.norm(self.robot.model.gravity.linear))
+        """M g of the model as it is now [N] (its masses now; its gravity's magnitude as at
+        construction: nothing in redundo changes a model's gravity, and reading it costs more
+        than the mass)."""
+        return float(pin.computeTotalMass(self.robot.model)) * self._gravity
 
     def solve(self, gravity: np.ndarray, points: ContactPoints, contacts: tuple[str, ...]) -> StaticsResult:
         """The force QP for gravity's generalized force *gravity* (nv) on *points*."""
@@ -334,8 +359,7 @@ class Statics:
                 G: np.ndarray, gravity: np.ndarray, weight: float, points: ContactPoints,
                 contacts: tuple[str, ...], layout: ContactLayout | None = None) -> StaticsResult:
         """The result of the solver's answer *x*, checked here (module doc), or no equilibrium."""
-        n, d = len(points), points.dim
-        if not found or x is None or not np.all(np.isfinite(x)):
+        if not found or x is None or not all(map(math.isfinite, x.tolist())):
             return self._none(contacts, f"the force QP has no solution ({self.parameters.solver}: {status})",
                               points)
         residual = float(np.max(np.abs(A @ x - b))) if len(b) else 0.0
@@ -344,7 +368,7 @@ class Statics:
             return self._none(contacts, f"the force QP's answer fails the check ({self.parameters.solver}: "
                               f"{status}; equilibrium residual {residual:.2e}, cone violation "
                               f"{violation:.2e} M g)", points)
-        return self._result(gravity, points, contacts, weight * x.reshape(n, d), weight, layout)
+        return self._result(gravity, points, contacts, weight * x, weight, layout)
 
     # ------------------------------------------------------------------ the QP's pieces
     def _objective(self, Ta: np.ndarray, ga: np.ndarray, weight: float,
@@ -352,9 +376,7 @@ class Statics:
         """P, c of 1/2 x^T P x + c^T x (see the module doc): Ta = (J_c^T)_a, ga = g_a."""
         m = Ta.shape[1]
         if self.parameters.objective == "force":  # |f|^2 + w_h |f_horizontal|^2, point by point
-            per_point = np.full(points.dim, 1.0 + HORIZONTAL_WEIGHT)
-            per_point[-1] = 1.0  # the last force coordinate is world z
-            return np.diag(np.tile(per_point, len(points))), np.zeros(m)
+            return np.diag(_force_diagonal(points.dim, len(points))), np.zeros(m)
         scale = np.where(np.isfinite(self.effort), self.effort, weight * self._lever)
         K = (Ta * weight) / scale[:, None]
         r0 = ga / scale
@@ -375,20 +397,30 @@ class Statics:
     def _result(self, gravity: np.ndarray, points: ContactPoints, contacts: tuple[str, ...],
                 f: np.ndarray, weight: float | None = None,
                 layout: ContactLayout | None = None) -> StaticsResult:
-        """The result of the points' forces *f* (n, dim) [N]; *layout*: the contact set's
-        precomputed sums (:class:`~redundo.physics.direct.ContactLayout`), else made here."""
+        """The result of the points' forces *f* (n dim,) [N]; with a contact set's *layout*
+        (:class:`~redundo.physics.direct.ContactLayout`) compiled
+        (:func:`redundo.law.kernel.statics.equilibrium`), else in NumPy: the reference the
+        tests hold it to (the qpsolvers path)."""
         robot = self.robot
         nb, n, d = robot.base_nv, len(points), points.dim
+        weight = self.weight() if weight is None else weight
         Jc = points.jacobian.reshape(n * d, robot.nv)
+        if layout is not None:
+            from ..law.kernel import statics as compiled
+
+            torques, world, forces, ratio, worst, use, cop, tz = compiled.equilibrium(
+                gravity, nb, Jc, np.ascontiguousarray(f, dtype=float).reshape(-1), layout.rows_index,
+                layout.point_foot, layout.contact_feet, len(robot.feet_frames), layout.normal, self.friction,
+                self._inverse_effort, self._any_effort, points.position, weight)
+            return StaticsResult(True, "solved", contacts, forces, torques, ratio,
+                                 self.joint_names[worst] if worst >= 0 else None, use, cop, tz, world, points)
+        f = f.reshape(n, d)
         torques = gravity[nb:] - f.reshape(-1) @ Jc[:, nb:]
-        if layout is None:
-            world = np.zeros((n, 3))
-            world[:, ::2 if d == 2 else 1] = f
-            sums = np.zeros((len(robot.feet_frames), n))
-            sums[points.foot, np.arange(n)] = 1.0
-            feet = np.unique(points.foot)
-        else:
-            world, sums, feet = f @ layout.embed, layout.sums, layout.contact_feet
+        world = np.zeros((n, 3))
+        world[:, ::2 if d == 2 else 1] = f
+        sums = np.zeros((len(robot.feet_frames), n))
+        sums[points.foot, np.arange(n)] = 1.0
+        feet = np.unique(points.foot)
         nx, ny, nz = points.normal[0].tolist() if d == 3 else (points.normal[0, 0], 0.0, points.normal[0, 1])
         forces = sums @ world
         ratios = np.abs(torques) * self._inverse_effort
@@ -398,7 +430,7 @@ class Statics:
         # point: Terrain); a few feet, so in plain floats
         use = 0.0
         if self.friction > 0:
-            least = 1e-9 * (self.weight() if weight is None else weight)
+            least = 1e-9 * weight
             for Fx, Fy, Fz in forces[feet].tolist():
                 F_n = Fx * nx + Fy * ny + Fz * nz
                 if F_n > least:
@@ -427,6 +459,19 @@ def _status(solution: object) -> str:
     if status is not None:
         return str(getattr(status, "name", status))
     return "solved" if getattr(solution, "found", False) else "not solved"
+
+
+def _force_diagonal(dim: int, n: int) -> np.ndarray:
+    """P's diagonal of the least-force objective for *n* points of *dim* force coordinates:
+    1 + w_h on each horizontal coordinate, 1 on the last one (world z)."""
+    per_point = np.full(dim, 1.0 + HORIZONTAL_WEIGHT)
+    per_point[-1] = 1.0
+    return np.tile(per_point, n)
+
+
+def _cone_excess(G: np.ndarray, x: np.ndarray) -> float:
+    """max(G x): the largest of the cones' rows at *x* (<= 0 inside every cone)."""
+    return float((G @ x).max(initial=-math.inf))
 
 
 def _frozen(result: StaticsResult) -> StaticsResult:

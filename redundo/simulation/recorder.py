@@ -124,8 +124,8 @@ class Recorder:
                next_error: Callable[[], float] | None = None) -> None:
         """Step *k* at sample *sample* towards *target*: *before* is the readout at the
         configuration it starts from, *next_error* gives the feet error after it (gait)."""
-        if not (np.isfinite(step.penalty) and np.isfinite(step.next_penalty)
-                and np.all(np.isfinite(step.q_next))):
+        if not (math.isfinite(step.penalty) and math.isfinite(step.next_penalty)
+                and all(map(math.isfinite, step.q_next.tolist()))):  # numpy's all(isfinite): 5 x slower
             raise RunStopped(k, sample, f"a value is not finite at inner step {k} (V = {step.penalty!r}, "
                                         f"V next = {step.next_penalty!r})")
         self.steps_run += 1
@@ -164,13 +164,12 @@ class Recorder:
 
     def _judge(self, margin: float, k: int, sample: Sample) -> None:
         """The verdict's count: the CoM projection in the contact soles' hull or not."""
-        where = {"k": k, "i": sample.i, "phase": sample.phase, "margin": float(margin)}
         if margin < 0.0:
             self._outside += 1
             if self._first_outside is None:
-                self._first_outside = where
+                self._first_outside = {"k": k, "i": sample.i, "phase": sample.phase, "margin": float(margin)}
         if self._lowest is None or margin < self._lowest["margin"]:
-            self._lowest = where
+            self._lowest = {"k": k, "i": sample.i, "phase": sample.phase, "margin": float(margin)}
 
     @property
     def verdict(self) -> dict[str, Any]:
@@ -214,7 +213,7 @@ class Recorder:
         d["com_margin"].append(margins["com_margin"])
         d["tilt"].append(np.array(before.tilt))
         d["height"].append(before.height)
-        d["penalty"].append(np.concatenate([[before.total], before.terms[:len(self.terms)]]))
+        d["penalty"].append((before.total, *before.terms[:len(self.terms)].tolist()))
         d["null_gradient"].append(step.null_gradient)
         d["zeta"].append(step.zeta)
         d["backtracks"].append(step.backtracks)

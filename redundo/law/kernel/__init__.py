@@ -10,7 +10,10 @@ the penalty and the objective's sum, :mod:`.analysis` of :mod:`redundo.law.analy
 planner's passes run here too (:mod:`.planner`, on the law's analysis and rows, with the
 kinematics of :mod:`.kinematics`, the Lie-group maps of :mod:`.lie` and the dJ/dq products of
 :mod:`.hessian`; records in :mod:`.plan_records`), held equal to
-:mod:`redundo.planner.problem` by tests/test_planner_compiled.py.
+:mod:`redundo.planner.problem` by tests/test_planner_compiled.py. So does the arithmetic around
+the statics' force QP (:mod:`.statics`, the twin of :mod:`redundo.physics.direct`'s and
+:mod:`redundo.physics.statics`' NumPy code, held equal to the qpsolvers path by
+tests/test_statics_fast.py).
 
 **Compilation.** Each function is compiled once per machine at its first call (about ten
 seconds in all) and cached in a folder of the user's cache (``$REDUNDO_CACHE_DIR``, else
@@ -51,7 +54,7 @@ _marked = False
 _previous = numba.config.CACHE_DIR  # type: ignore[attr-defined]
 numba.config.CACHE_DIR = str(CACHE_DIR)  # type: ignore[attr-defined]  # read by each njit(cache=True)
 try:
-    from . import plan_records, planner, records, step  # noqa: E402,F401  (decorates every kernel function)
+    from . import plan_records, planner, records, statics, step  # noqa: E402,F401  (decorates every kernel function)
 finally:
     numba.config.CACHE_DIR = _previous  # type: ignore[attr-defined]
 

@@ -29,6 +29,10 @@ def main() -> int:
                     posture=q)
     for _ in range(3):
         controller.step(target)
+    from ...physics.statics import Statics, StaticsParameters  # compiles redundo.law.kernel.statics
+
+    for least in ("force", "effort"):
+        Statics(robot, parameters=StaticsParameters(objective=least)).at(q, robot.spec.foot_names)
     mark_compiled()
     seconds = time.perf_counter() - start
     print(f"redundo: the on-line law is compiled ({seconds:.1f} s; cached in {CACHE_DIR})")

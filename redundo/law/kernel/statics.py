@@ -1,0 +1,248 @@
+"""The force QP's arithmetic around the solver, compiled (twins of :mod:`redundo.physics.direct`'s
+and :mod:`redundo.physics.statics`' NumPy code).
+
+:class:`~redundo.physics.statics.Statics` runs at every logged step of a simulation. Its
+Pinocchio passes cost about 9 us a call; the array arithmetic around them (the contact
+points and their Jacobians, the equality-constrained optimum, the cone check, the torques
+and the feet's forces) was about 240 us of small NumPy calls. Here it is three compiled
+functions:
+
+- :func:`contact_points`: the corners of the contact soles, their tangents and Jacobians
+  J_c = J_v - [r]_x J_w (:meth:`~redundo.physics.direct.ContactLayout.points`);
+- :func:`least_force`: the least-force objective's equality-constrained optimum
+  x = P^-1 A^T (A P^-1 A^T)^-1 b for a diagonal P (:func:`~redundo.physics.direct.equality_optimum`),
+  with its equilibrium residual and the largest cone row max(G x)
+  (:meth:`~redundo.physics.direct.ContactLayout.cone_excess`);
+- :func:`equilibrium`: the torques, the feet's total forces, the torque ratio, the friction
+  use and the CoP of given point forces (:meth:`~redundo.physics.statics.Statics._result`).
+
+tests/test_statics_fast.py holds the statics that use them equal to the qpsolvers path, which
+keeps the NumPy code (:func:`redundo.physics.contacts.contact_points` and
+``Statics._result`` without a layout).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["contact_points", "least_force", "equilibrium", "least_force_statics"]
+
+
+@njit(cache=True)
+def contact_points(placement, jacobian, slot, local, normal, rows, planar):  # type: ignore[no-untyped-def]
+    """The contact points of feet at world *placement* (nc, 4, 4: homogeneous, the rotation
+    unread when *planar*) and LOCAL_WORLD_ALIGNED *jacobian* (nc, 6, nv): each point's foot *slot*
+    (n,) in those feet, its offsets *local* (n, 2) along the sole's two ground tangents, the
+    ground's unit *normal* (3,), the force coordinates' world *rows* (dim,). Returns the
+    points' positions (n, 3), tangents (n, dim - 1, dim) and Jacobians (n dim, nv)."""
+    nc, nv = jacobian.shape[0], jacobian.shape[2]
+    n, d = slot.shape[0], rows.shape[0]
+    nx, ny, nz = normal[0], normal[1], normal[2]
+    t1 = np.empty((nc, 3))
+    t2 = np.empty((nc, 3))
+    for c in range(nc):
+        if planar:  # the ground's direction in the sagittal plane
+            hx, hy, hz = nz, 0.0, -nx
+        else:  # the foot frame's x on the ground
+            hx, hy, hz = placement[c, 0, 0], placement[c, 1, 0], placement[c, 2, 0]
+            along = hx * nx + hy * ny + hz * nz
+            hx, hy, hz = hx - along * nx, hy - along * ny, hz - along * nz
+            norm = math.sqrt(hx * hx + hy * hy + hz * hz)
+            if norm < 1e-9:  # a foot frame pointing its x along the normal
+                hx, hy, hz = 1.0 - nx * nx, -nx * ny, -nx * nz
+                norm = math.sqrt(hx * hx + hy * hy + hz * hz)
+            hx, hy, hz = hx / norm, hy / norm, hz / norm
+        t1[c, 0], t1[c, 1], t1[c, 2] = hx, hy, hz
+        t2[c, 0] = ny * hz - nz * hy  # n x t1
+        t2[c, 1] = nz * hx - nx * hz
+        t2[c, 2] = nx * hy - ny * hx
+    points = np.empty((n, 3))
+    tangent = np.empty((n, d - 1, d))
+    point_jacobian = np.empty((n * d, nv))
+    moved = np.empty(3)
+    for p in range(n):
+        c = slot[p]
+        a, b = local[p, 0], local[p, 1]
+        rx = a * t1[c, 0] + b * t2[c, 0]
+        ry = a * t1[c, 1] + b * t2[c, 1]
+        rz = a * t1[c, 2] + b * t2[c, 2]
+        points[p, 0] = placement[c, 0, 3] + rx
+        points[p, 1] = placement[c, 1, 3] + ry
+        points[p, 2] = placement[c, 2, 3] + rz
+        for i in range(d):
+            tangent[p, 0, i] = t1[c, rows[i]]
+            if not planar:
+                tangent[p, 1, i] = t2[c, i]
+        for j in range(nv):  # v = v_foot - r x omega
+            wx, wy, wz = jacobian[c, 3, j], jacobian[c, 4, j], jacobian[c, 5, j]
+            moved[0] = jacobian[c, 0, j] - (ry * wz - rz * wy)
+            moved[1] = jacobian[c, 1, j] - (rz * wx - rx * wz)
+            moved[2] = jacobian[c, 2, j] - (rx * wy - ry * wx)
+            for i in range(d):
+                point_jacobian[p * d + i, j] = moved[rows[i]]
+    return points, tangent, point_jacobian
+
+
+@njit(cache=True)
+def least_force(point_jacobian, nb, b, diagonal, normal, tangent, directions, mu_face):  # type: ignore[no-untyped-def]
+    """The minimiser x of 1/2 x^T P x subject to A x = b alone, P = diag(*diagonal*),
+    A = (J_c^T)_b (the first *nb* columns of *point_jacobian* (n dim, nv), transposed):
+    x = P^-1 A^T y with (A P^-1 A^T) y = b, solved by Gaussian elimination with partial
+    pivoting. Returns (x, whether that system is regular, max |A x - b|, the largest cone row
+    max(G x): each point's -n.f and its pyramid's faces u_k . t f - mu' n.f)."""
+    m = point_jacobian.shape[0]
+    S = np.zeros((nb, nb))
+    for r in range(m):
+        w = 1.0 / diagonal[r]
+        for i in range(nb):
+            ai = point_jacobian[r, i] * w
+            for k in range(nb):
+                S[i, k] += ai * point_jacobian[r, k]
+    y = b.copy()
+    regular = True
+    for col in range(nb):  # elimination, the largest pivot of the column first
+        pivot = col
+        for r in range(col + 1, nb):
+            if abs(S[r, col]) > abs(S[pivot, col]):
+                pivot = r
+        if S[pivot, col] == 0.0:
+            regular = False
+            break
+        if pivot != col:
+            for k in range(nb):
+                S[col, k], S[pivot, k] = S[pivot, k], S[col, k]
+            y[col], y[pivot] = y[pivot], y[col]
+        for r in range(col + 1, nb):
+            factor = S[r, col] / S[col, col]
+            if factor != 0.0:
+                for k in range(col, nb):
+                    S[r, k] -= factor * S[col, k]
+                y[r] -= factor * y[col]
+    x = np.zeros(m)
+    if not regular:
+        return x, False, math.inf, math.inf
+    for i in range(nb - 1, -1, -1):
+        acc = y[i]
+        for k in range(i + 1, nb):
+            acc -= S[i, k] * y[k]
+        y[i] = acc / S[i, i]
+    for r in range(m):
+        acc = 0.0
+        for i in range(nb):
+            acc += point_jacobian[r, i] * y[i]
+        x[r] = acc / diagonal[r]
+    residual = 0.0
+    for i in range(nb):
+        acc = -b[i]
+        for r in range(m):
+            acc += point_jacobian[r, i] * x[r]
+        residual = max(residual, abs(acc))
+    d = normal.shape[1]
+    excess = -math.inf
+    for p in range(normal.shape[0]):
+        pushing = 0.0
+        for i in range(d):
+            pushing += normal[p, i] * x[p * d + i]
+        excess = max(excess, -pushing)
+        for face in range(directions.shape[0]):
+            along = -mu_face * pushing
+            for t in range(d - 1):
+                slide = 0.0
+                for i in range(d):
+                    slide += tangent[p, t, i] * x[p * d + i]
+                along += directions[face, t] * slide
+            excess = max(excess, along)
+    return x, True, residual, excess
+
+
+@njit(cache=True)
+def equilibrium(gravity, nb, point_jacobian, f, rows, point_foot, contact_feet, nfeet, normal,  # type: ignore[no-untyped-def]
+                friction, inverse_effort, any_effort, position, weight):
+    """What the point forces *f* (n dim,) [N] give: (torques tau = g_a - (J_c^T f)_a, the
+    points' world forces (n, 3), the feet's total forces (nfeet, 3), the largest
+    |tau_j| / e_j and its joint (-1: no limit known), the friction use of the most used
+    *contact_feet*' sole, the CoP (3,), the sum of the forces' z). *normal* (3,) is the
+    ground's, *position* (n, 3) the points', *point_foot* (n,) their feet."""
+    n, d = point_foot.shape[0], rows.shape[0]
+    nv = point_jacobian.shape[1]
+    torques = np.empty(nv - nb)
+    for a in range(nv - nb):
+        acc = gravity[nb + a]
+        for r in range(n * d):
+            acc -= f[r] * point_jacobian[r, nb + a]
+        torques[a] = acc
+    world = np.zeros((n, 3))
+    forces = np.zeros((nfeet, 3))
+    for p in range(n):
+        for i in range(d):
+            world[p, rows[i]] = f[p * d + i]
+        for i in range(3):
+            forces[point_foot[p], i] += world[p, i]
+    worst, ratio = -1, 0.0
+    if any_effort:
+        worst, ratio = 0, abs(torques[0]) * inverse_effort[0]
+        for a in range(1, nv - nb):
+            value = abs(torques[a]) * inverse_effort[a]
+            if value > ratio:
+                worst, ratio = a, value
+    use = 0.0
+    nx, ny, nz = normal[0], normal[1], normal[2]
+    if friction > 0:
+        least = 1e-9 * weight
+        for foot in contact_feet:
+            Fx, Fy, Fz = forces[foot, 0], forces[foot, 1], forces[foot, 2]
+            F_n = Fx * nx + Fy * ny + Fz * nz
+            if F_n > least:
+                tangential = math.sqrt((Fx - F_n * nx) ** 2 + (Fy - F_n * ny) ** 2 + (Fz - F_n * nz) ** 2)
+                use = max(use, tangential / (friction * F_n))
+    total = np.zeros(3)
+    moments = np.zeros((3, 3))
+    h = 0.0
+    mean_y = 0.0
+    for p in range(n):
+        for i in range(3):
+            total[i] += world[p, i]
+            for k in range(3):
+                moments[i, k] += position[p, i] * world[p, k]
+        h += position[p, 2]
+        mean_y += position[p, 1]
+    h /= n
+    cop = np.zeros(3)
+    tz = total[2]
+    if tz > 0:
+        moment_x, moment_y = moments[1, 2] - moments[2, 1], moments[2, 0] - moments[0, 2]
+        cop[0] = (h * total[0] - moment_y) / tz
+        cop[1] = mean_y / n if d == 2 else (moment_x + h * total[1]) / tz
+        cop[2] = h
+    return torques, world, forces, ratio, worst, use, cop, tz
+
+
+@njit(cache=True)
+def least_force_statics(gravity, weight, nb, placement, jacobian, slot, local, normal, normals, rows, planar,  # type: ignore[no-untyped-def]
+                        diagonal, directions, mu_face, exact, point_foot, contact_feet, nfeet, friction,
+                        inverse_effort, any_effort):
+    """One call for the least-force objective: :func:`contact_points`, then :func:`least_force`
+    of b = g_b / (M g) (*normals*: (n, dim) the ground's normal in force coordinates), then,
+    when that optimum is the QP's answer (its residual <= *exact*, inside every cone),
+    :func:`equilibrium` of its forces. Returns (the points, their tangents, their Jacobians,
+    whether the optimum was taken, then equilibrium's eight results: empty or zero when it was
+    not)."""
+    points, tangent, point_jacobian = contact_points(placement, jacobian, slot, local, normal, rows, planar)
+    n = slot.shape[0]
+    b = np.empty(nb)
+    for i in range(nb):
+        b[i] = gravity[i] / weight
+    x, regular, residual, excess = least_force(point_jacobian, nb, b, diagonal, normals, tangent, directions,
+                                               mu_face)
+    if not (regular and residual <= exact and excess <= 0.0):  # residual NaN: not taken
+        return (points, tangent, point_jacobian, False, np.zeros(0), np.zeros((n, 3)), np.zeros((nfeet, 3)),
+                0.0, -1, 0.0, np.zeros(3), 0.0)
+    for r in range(x.shape[0]):
+        x[r] *= weight
+    torques, world, forces, ratio, worst, use, cop, tz = equilibrium(
+        gravity, nb, point_jacobian, x, rows, point_foot, contact_feet, nfeet, normal, friction,
+        inverse_effort, any_effort, points, weight)
+    return points, tangent, point_jacobian, True, torques, world, forces, ratio, worst, use, cop, tz
