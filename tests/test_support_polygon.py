@@ -33,6 +33,7 @@ from redundo.objective import CenterOfMassInSupport
 from redundo.objective.support import (
     DEGENERATE_BAND,
     Polygon,
+    SupportMemo,
     convex_hull,
     region_from_dict,
     support_from_feet,
@@ -301,3 +302,32 @@ def test_crawl_transfer_regions_shrink_to_the_next_triangle(solo12):
             assert regions[k].margin(vertex) >= -1e-12
         for vertex in regions[k].points:
             assert four.margin(vertex) >= -1e-12
+
+
+# --------------------------------------------------------------------------- regions made once
+@pytest.mark.parametrize("name", ["biped", "solo12"])
+def test_the_memo_gives_support_from_feets_region_once_per_position(request, name):
+    """SupportMemo: support_from_feet's region, the same object while the feet in contact
+    stay where they are (another foot may move), a new one when one of them moves; bad
+    input refused as support_from_feet refuses it."""
+    robot: Robot = request.getfixturevalue(name)
+    spec, names = robot.spec, robot.spec.foot_names
+    feet = compute_state(robot, stance(robot)).feet_position.copy()
+    memo = SupportMemo(spec)
+    contacts = names[:-1]
+    first = memo(feet, contacts)
+    assert first.to_dict() == support_from_feet(spec, feet, contacts).to_dict()
+    swung = feet.copy()
+    swung[-1] += [0.05, 0.0, 0.03]  # the foot not in contact moves: the same region
+    assert memo(swung, contacts) is first
+    moved = feet.copy()
+    moved[0, 0] += 0.01  # a contact foot moves: another region, support_from_feet's
+    other = memo(moved, contacts)
+    assert other is not first and other.to_dict() == support_from_feet(spec, moved, contacts).to_dict()
+    assert memo(feet, names).to_dict() == support_from_feet(spec, feet, names).to_dict()
+    bad = feet.copy()
+    bad[0, 0] = math.nan
+    with pytest.raises(InputError, match="finite"):
+        memo(bad, contacts)
+    with pytest.raises(InputError, match="must be one of the spec's feet"):
+        memo(feet, ("nose",))

@@ -51,7 +51,7 @@ from ..errors import InputError
 from ..io.atomic import write_atomic
 from ..io.documents import read_document
 from ..model.spec import Spec
-from ..objective.support import Interval, Polygon, SupportRegion, support_from_feet
+from ..objective.support import Interval, Polygon, SupportMemo, SupportRegion
 
 __all__ = ["FeetTrajectory", "minimum_jerk", "swing_profile", "target_supports", "read_feet_file",
            "write_feet_csv", "MAX_SAMPLES", "MAX_FILE_BYTES"]
@@ -175,6 +175,7 @@ def target_supports(spec: Spec, trajectory: FeetTrajectory, shrink: float = 0.9)
     if not 0 < shrink <= 1:
         raise InputError(f"shrink = {shrink!r}: must be in (0, 1]")
     regions: list[SupportRegion] = []
+    support_from = SupportMemo(spec)
     n = len(trajectory)
     k = 0
     while k < n:
@@ -188,17 +189,17 @@ def target_supports(spec: Spec, trajectory: FeetTrajectory, shrink: float = 0.9)
         samples = end - k + 1
         for j in range(k, end + 1):
             feet = trajectory.positions[j]
-            target = support_from_feet(spec, feet, stance)
+            target = support_from(feet, stance)
             if set(stance) == set(contacts):
                 if grows:  # a settle after a swing: from the region the CoM was held in, over the whole run
-                    held = support_from_feet(spec, feet, before)
+                    held = support_from(feet, before)
                     target = _interpolate(held, target, float(minimum_jerk((j - k + 1) / samples)))
                 regions.append(target)
                 continue
-            hull = support_from_feet(spec, feet, contacts)
+            hull = support_from(feet, contacts)
             s = (j - k + 1) / samples
             if grows and s < GROW:  # from the region the CoM was held in, growing to the hull
-                held = support_from_feet(spec, feet, before)
+                held = support_from(feet, before)
                 hull = _interpolate(held, hull, float(minimum_jerk(s / GROW)))
             w = float(minimum_jerk((j - k + 1) / max(1.0, shrink * samples)))
             regions.append(_interpolate(hull, target, w))

@@ -50,8 +50,8 @@ import numpy as np
 from ..errors import InputError
 from ..model.spec import Foot, Spec
 
-__all__ = ["SupportRegion", "Interval", "Polygon", "support_from_feet", "sole_points", "convex_hull",
-           "region_from_dict", "DEGENERATE_BAND", "WIDTH_TOLERANCE"]
+__all__ = ["SupportRegion", "Interval", "Polygon", "support_from_feet", "SupportMemo", "sole_points",
+           "convex_hull", "region_from_dict", "DEGENERATE_BAND", "WIDTH_TOLERANCE"]
 
 DEGENERATE_BAND = 0.005
 """[m] a degenerate region's CoM constraint: within this distance of the segment (point)."""
@@ -216,6 +216,8 @@ class Polygon(SupportRegion):
         """(n >= 3, 2) counter-clockwise vertices of the polygon the CoM constraint uses (the
         band around a degenerate region)."""
         self._normals, self._offsets, self._half = _edges(region)
+        self._lines = list(zip(self._normals[:, 0].tolist(), self._normals[:, 1].tolist(),
+                               self._offsets.tolist(), strict=True))
         for array in (self.points, self.vertices, self._normals, self._offsets, self._half):
             array.flags.writeable = False
 
@@ -257,6 +259,11 @@ class Polygon(SupportRegion):
         return self.margin(point) >= 0.0
 
     def margin(self, point: np.ndarray) -> float:
+        if not self.degenerate:  # inside: the nearest edge's line, in plain floats (a few edges)
+            x, y = float(point[0]), float(point[1])
+            inner = min(nx * x + ny * y - c for nx, ny, c in self._lines)
+            if inner >= 0.0:
+                return inner
         p = np.asarray(point, dtype=float)[:2]
         if self.degenerate:
             a = self.points
@@ -352,3 +359,29 @@ def support_from_feet(spec: Spec, feet_targets: np.ndarray, contacts: Sequence[s
         raise InputError(f"contacts {list(contacts)} give an empty support interval at x = {lo:.6g}; "
                          "give the feet a sole length > 0")
     return Interval(float(lo), float(hi), tuple(contacts))
+
+
+class SupportMemo:
+    """:func:`support_from_feet` of one spec, each region made once: the feet in *contacts* at
+    the same positions give the same region (the same object; regions are not changed once
+    made). A trajectory's samples hold most of their feet still (every foot in a transfer,
+    the stance feet in a swing), so its regions repeat: a Solo-12 crawl of 4 cycles (1630
+    samples) built 7007 polygons (a hull and its edges each) before, and the controller's CoM
+    rows anew whenever a sample's region was another object."""
+
+    def __init__(self, spec: Spec, band: float = DEGENERATE_BAND):
+        self.spec = spec
+        self.band = band
+        self._known: dict[tuple[tuple[str, ...], bytes], SupportRegion] = {}
+
+    def __call__(self, feet_targets: np.ndarray, contacts: Sequence[str]) -> SupportRegion:
+        names = self.spec.foot_names
+        feet = np.asarray(feet_targets, dtype=float)
+        if (any(c not in names for c in contacts) or feet.shape != (len(names), 3)
+                or not all(map(math.isfinite, feet.ravel().tolist()))):
+            return support_from_feet(self.spec, feet, contacts, band=self.band)  # its error
+        key = (tuple(contacts), feet[[names.index(c) for c in contacts]].tobytes())
+        region = self._known.get(key)
+        if region is None:
+            region = self._known[key] = support_from_feet(self.spec, feet, contacts, band=self.band)
+        return region

@@ -30,7 +30,7 @@ from ..model.stance import stance
 from ..model.task import task_of
 from ..model.terrain import Terrain
 from ..objective.objective import Objective, gait_objective, tracking_objective
-from ..objective.support import support_from_feet
+from ..objective.support import SupportMemo
 from ..physics.estimator import PayloadEstimator
 from ..physics.statics import StaticsParameters
 from .engines import make_engine
@@ -62,11 +62,12 @@ def samples_of(robot: Robot, trajectory: FeetTrajectory,
         raise InputError(f"{len(postures)} postures to track for {len(trajectory)} samples: need one per "
                          "sample")
     out = []
+    support_from = SupportMemo(robot.spec)
     for n in range(len(trajectory)):
         contacts = trajectory.contacts[n]
         target = Target(task_of(robot.spec, trajectory.positions[n]), regions[n],
                         None if postures is None else postures[n])
-        physical = support_from_feet(robot.spec, trajectory.positions[n], contacts)
+        physical = support_from(trajectory.positions[n], contacts)
         sample = Sample(n, float(trajectory.t[n]), trajectory.phase[n], tuple(contacts), physical)
         out.append((target, sample))
     return out
