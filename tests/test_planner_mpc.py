@@ -11,6 +11,8 @@ per-tick times in the header, and rejoin its plan after a disturbance.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -130,6 +132,21 @@ def test_default_horizon_fits_the_tick_budget(biped, walk, online):
     longer = RecedingHorizon(biped, walk, online.configurations[0], None, MpcParameters(tick_budget=0.03))
     assert 5 <= planner.horizon < longer.horizon
     assert planner.calibration["fits"] > 0
+
+
+def test_the_inner_steps_time_is_taken_from_the_tick_budget(biped, walk, online):
+    """The plan gets what the sample's inner steps leave of the tick: their time per sample is
+    the on-line law's own run's (timed), and none left gives the shortest horizon."""
+    assert online.seconds > 0
+    settled, budget = online.configurations[0], MpcParameters(tick_budget=0.03)
+    free = RecedingHorizon(biped, walk, settled, None, budget)
+    taken = RecedingHorizon(biped, walk, settled, None, budget, inner=0.02)
+    assert taken.calibration["inner"] == 0.02
+    assert taken.calibration["fits"] < free.calibration["fits"]
+    assert RecedingHorizon(biped, walk, settled, None, budget, inner=0.05).horizon == budget.shortest
+    for bad in (-1.0, math.nan, True):
+        with pytest.raises(InputError, match="inner"):
+            RecedingHorizon(biped, walk, settled, None, budget, inner=bad)
 
 
 @pytest.mark.slow

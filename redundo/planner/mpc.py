@@ -19,11 +19,14 @@ on-line law tracks during sample n (:mod:`redundo.objective.tracking`: V + 1/2 r
 keeps its hard bounds, and meets a disturbance by redundancy. Sample 0 (the settle from
 the stance) tracks the configuration the law alone settles in.
 
-**The horizon.** By default, what fits the tick budget: a few ticks' plans are timed when
-the planner is made (:meth:`RecedingHorizon.calibrate`), and N is the horizon whose plan
-takes ``tick_budget`` at that cost per sample. Each tick's time (the plan
-and the law's inner steps of the sample) is kept; :meth:`RecedingHorizon.record` is the run
-log header's ``mpc``.
+**The horizon.** By default, what fits the tick budget: a tick is the plan and the law's
+inner steps of the sample (with their log); the inner steps' time per sample is taken from
+the on-line law's own run (:attr:`~redundo.planner.setup.OnlineRun.seconds` over its samples:
+its preflight and final settle included, an upper estimate), a few plans are timed when the
+planner is made (:meth:`RecedingHorizon.calibrate`), and N is the horizon whose plan takes
+what the inner steps leave of ``tick_budget`` at that cost per sample (at least
+``shortest``). Each tick's time is kept; :meth:`RecedingHorizon.record` is the run log
+header's ``mpc``.
 """
 
 from __future__ import annotations
@@ -60,8 +63,9 @@ class MpcParameters:
     """N, samples planned at each tick; None: what fits ``tick_budget``."""
     iterations: int = 5
     """K: L-BFGS iterations per tick at most."""
-    tick_budget: float = 0.006
-    """[s] planning time per tick the default horizon is chosen for."""
+    tick_budget: float = 0.008
+    """[s] the whole tick (its plan and the sample's inner steps) the default horizon is
+    chosen for (module doc): a fifth under a 10 ms tick, for the machine's noise."""
     tracking_weight: float = DEFAULT_TRACKING_WEIGHT
     """rho of the law's pull towards the plan's first sample."""
     terminal_weight: float = 1000.0
@@ -130,7 +134,14 @@ class RecedingHorizon:
     configuration the law alone settles in at sample 0 (the start of every plan)."""
 
     def __init__(self, robot: Robot, setup: PlanningSetup, settled: np.ndarray,
-                 periodic: PeriodicPlan | None = None, parameters: MpcParameters | None = None):
+                 periodic: PeriodicPlan | None = None, parameters: MpcParameters | None = None,
+                 inner: float = 0.0):
+        if isinstance(inner, bool) or not isinstance(inner, (int, float)) or not math.isfinite(inner) \
+                or inner < 0:
+            raise InputError(f"inner = {inner!r}: the inner steps' time per sample must be a finite number "
+                             ">= 0 [s]")
+        self.inner = float(inner)
+        """[s] what a tick spends besides its plan, per sample (module doc)."""
         self.robot, self.setup, self.periodic = robot, setup, periodic
         self.parameters = p = parameters or MpcParameters()
         self.settled = robot.check_configuration(settled, "settled configuration").copy()
@@ -176,8 +187,8 @@ class RecedingHorizon:
     # ---------------------------------------------------------------- the horizon
     def calibrate(self, window: int = 30, ticks: int = 5) -> int:
         """The default horizon: time *ticks* plans of a *window*-sample horizon from the settled
-        configuration (K iterations each, as a run's) and take the N whose plan fits the tick
-        budget at that cost per sample."""
+        configuration (K iterations each, as a run's) and take the N whose plan fits what the
+        inner steps leave of the tick budget at that cost per sample."""
         p = self.parameters
         n = min(window, self.samples - 1)
         saved, self.horizon = getattr(self, "horizon", n), n
@@ -191,8 +202,9 @@ class RecedingHorizon:
         self._previous, self.horizon = None, saved
         self.evaluations.clear()
         per_sample = float(np.median(times))
-        fits = int(p.tick_budget / per_sample)
-        self.calibration = {"per_sample_tick": per_sample, "budget": p.tick_budget, "fits": fits}
+        fits = int(max(p.tick_budget - self.inner, 0.0) / per_sample)
+        self.calibration = {"per_sample_tick": per_sample, "budget": p.tick_budget, "inner": self.inner,
+                            "fits": fits}
         return max(p.shortest, min(p.longest, fits, self.samples - 1))
 
     # ---------------------------------------------------------------- one tick
@@ -313,7 +325,8 @@ def run_mpc(robot: Robot, setup: PlanningSetup, *, periodic: PeriodicPlan | None
     per-tick times."""
     parameters = parameters or MpcParameters()
     online = online or run_online(robot, setup, solver=solver)
-    planner = RecedingHorizon(robot, setup, online.configurations[0], periodic, parameters)
+    inner = online.seconds / len(setup.trajectory) if math.isfinite(online.seconds) else 0.0
+    planner = RecedingHorizon(robot, setup, online.configurations[0], periodic, parameters, inner)
 
     def seen_by_the_planner(event: Event) -> Event:
         def happen(model_owner: Robot) -> None:

@@ -13,6 +13,8 @@ iteration of each sample; for sample 0, after it settled).
 
 from __future__ import annotations
 
+import math
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -145,6 +147,9 @@ class OnlineRun:
     log: RunLog
     configurations: np.ndarray
     """(N + 1, nq): q after the last inner iteration of each sample."""
+    seconds: float = math.nan
+    """[s] the wall-clock time of the run (its preflight, its samples' inner steps with their
+    log, its final settle)."""
 
 
 def end_of_sample(log: RunLog, samples: int) -> np.ndarray:
@@ -194,13 +199,15 @@ def run_online(robot: Robot, setup: PlanningSetup, *, solver: str = "qp", final_
             return source(n, q)
 
         postures = asked
+    start = time.perf_counter()
     log = run_trajectory(robot, setup.trajectory, setup.terrain, scenario=setup.scenario, solver=solver,
                          parameters=setup.law, iterations=setup.iterations, final_steps=final_steps,
                          events=events, check=check, header={**setup.options, **(header or {})},
                          postures=postures, tracking_weight=tracking_weight, entries=entries, **run)
+    seconds = time.perf_counter() - start
     if run.get("every", 1) != 1 and all(n in seen for n in range(1, samples + 1)):
-        return OnlineRun(log, np.array([seen[n] for n in range(1, samples + 1)]))
-    return OnlineRun(log, end_of_sample(log, samples))
+        return OnlineRun(log, np.array([seen[n] for n in range(1, samples + 1)]), seconds)
+    return OnlineRun(log, end_of_sample(log, samples), seconds)
 
 
 ENGINES = ("compiled", "reference")
