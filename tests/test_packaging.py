@@ -133,3 +133,16 @@ def test_wheel_installed_in_a_fresh_venv_runs_from_anywhere(tmp_path):
     elsewhere.mkdir()
     (elsewhere / "example.py").write_text(_readme_example())
     run(python, "example.py", cwd=elsewhere)
+
+
+@pytest.mark.parametrize(("module", "loads"), [("redundo", False), ("redundo.io.runlog", False),
+                                               ("redundo.summary", False), ("redundo.physics.statics", False),
+                                               ("redundo.viewer", False), ("redundo.law.kernel", True)])
+def test_numba_is_loaded_only_when_the_compiled_law_is_used(module, loads):
+    """``import redundo`` and the modules that read or show runs do not load numba (issue 11:
+    it costs about 0.4 s a process); the statics load it when they first solve; the kernel
+    does (the check can fail)."""
+    code = f"import sys, {module}\nprint('numba' in sys.modules)\n"
+    printed = subprocess.run([sys.executable, "-c", code], check=True, timeout=300, capture_output=True,
+                             text=True).stdout.split()
+    assert printed[-1] == str(loads), (module, printed)
