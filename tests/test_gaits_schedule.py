@@ -293,6 +293,40 @@ def test_a_biped_climbs_in_one_swing_a_foot_as_in_the_paper(generated):
     assert swings[:4] == ["swing-FL", "swing-HR", "swing-FR", "swing-HL"] and len(swings) > 8, swings
 
 
+def test_a_biped_standing_wider_than_its_hips_closes_up_before_it_climbs(tmp_path):
+    """A biped whose nominal stance puts its front foot ahead of its hip (three and four
+    links: feet 0.356 m apart, hips 0.25 m) first brings its hind foot up on the ground, the
+    top margin behind the front sole, then climbs as in the paper; the front foot's landing
+    is the same. The bundled biped (feet under the hips) and TALOS do not."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).parent))
+    from test_law_stability import BIPEDS, write_biped
+
+    from redundo.gait.schedule import closing_swings
+    from redundo.model.robot import load_robot
+
+    r = load_robot(write_biped(tmp_path, "biped", **BIPEDS["three and four links"]))
+    start = start_feet(r)
+    lengths = gait_lengths(r, PARAMS)
+    trajectory, terrain = climb_step_trajectory(r, start, PARAMS)
+    phases = [p for p, _, _ in runs(trajectory)]
+    assert phases == ["settle", "transfer-right", "swing-left", "transfer-left", "swing-right",
+                      "transfer-right", "swing-left", "settle-top"], phases
+    soles = sole_lengths(r.spec)
+    closed = trajectory.positions[runs(trajectory)[2][2]]
+    np.testing.assert_allclose(closed[0], [start[1, 0] - soles.mean() - lengths.top_margin, 0.0, start[0, 2]],
+                               atol=1e-12)
+    edge = terrain.steps[0].x
+    rear = edge + lengths.top_margin + soles[0] / 2
+    np.testing.assert_allclose(trajectory.positions[-1, :, 0],
+                               [rear, rear + soles.mean() + lengths.top_margin], atol=1e-12)
+    for name in ("biped", "talos"):
+        b = robot(name)
+        assert closing_swings(b, layout_of(b, start_feet(b)), sole_lengths(b.spec), lengths.top_margin) == []
+
+
 def _points(region) -> np.ndarray:
     return np.array([[region.lo, 0.0], [region.hi, 0.0]]) if isinstance(region, Interval) else region.points
 

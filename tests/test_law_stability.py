@@ -4,14 +4,14 @@ Planar bipeds written here by hand (not by redundo's generator): both hips at on
 legs of three and four links, legs of different link counts, unequal links, a chassis whose
 centre of mass is off its origin, joint axes flipped. Each climbs a step and walks with the
 CoM projection (all links) inside the contact soles' hull at every inner step (the run's
-verdict) and the feet on their targets at the end of every sample, but one: the biped whose
-legs have three and four links walks stably but does not climb stably (its four-link swing
-leg's incidence and its CoM pull against each other in swing-right: the CoM ends up to
-11 mm beyond the stance sole's toe at the default timing (50 inner steps outside), 117 mm at
-this test's faster one (167 steps));
-its verdict says so. Before the law shortened
-its steps to the joints' velocity bounds, the hips-at-one-point bipeds pivoted about their
-stance foot and left the support by up to 0.42 m; runs were not reproducible bit for bit.
+verdict) and the feet on their targets at the end of every sample. The biped whose legs
+have three and four links stands with its front foot 0.106 m ahead of its hip; it climbs
+after a closing step (:func:`redundo.gait.schedule.closing_swings`): from its stance the
+front foot's swing onto the step asked of the four-link leg more reach than it has with the
+CoM over the hind sole (at best 11 mm inside, the leg straight), and the CoM left the sole
+by 11 mm (117 mm at this test's faster timing). Before the law shortened its steps to the
+joints' velocity bounds, the hips-at-one-point bipeds pivoted about their stance foot and
+left the support by up to 0.42 m; runs were not reproducible bit for bit.
 """
 
 from __future__ import annotations
@@ -106,12 +106,6 @@ def handmade(request, tmp_path_factory) -> tuple[str, Robot]:
 @pytest.mark.parametrize("scenario", [climb_step, walk], ids=["climb-step", "walk"])
 def test_handmade_bipeds_stay_statically_stable(handmade, scenario):
     name, robot = handmade
-    if name == "three and four links" and scenario is climb_step:
-        log = climb_step(robot, gait=GAIT)
-        verdict = log.header["verdict"]
-        assert not verdict["stable"] and verdict["phase"] == "swing-right", verdict
-        assert verdict["first_outside"] == int(np.flatnonzero(log["support_margin"] < 0)[0])
-        return
     options = {"strides": 1} if scenario is walk else {}
     log = scenario(robot, gait=GAIT, **options)
     verdict = log.header["verdict"]

@@ -16,7 +16,8 @@ and samples them into a :class:`~redundo.gait.trajectory.FeetTrajectory`:
 
 The gaits: :func:`walk_trajectory` (the robot's walk, :func:`pattern_of`: a biped's
 alternating steps, a quadruped's wave, a hexapod's tripods, led by a front foot),
-:func:`climb_step_trajectory` (the same onto a step),
+:func:`climb_step_trajectory` (the same onto a step, a biped standing wider than its hips
+closing up first: :func:`closing_swings`),
 :func:`crawl_trajectory` (the classic wave gait, hind left foot first, any number of feet
 >= 4), :func:`tripod_trajectory` (the alternating pattern: a hexapod's tripods), and
 :func:`hold_trajectory` (stand on one foot, the others lifted).
@@ -56,7 +57,8 @@ from .trajectory import FeetTrajectory, swing_profile
 
 __all__ = ["GaitParameters", "GaitLengths", "gait_lengths", "stride_length", "Swing", "plan_swings",
            "contact_schedule", "gait_trajectory", "PATTERNS", "pattern_of", "pattern_name",
-           "climb_step_trajectory", "walk_trajectory", "hold_trajectory", "crawl_order", "crawl_trajectory",
+           "climb_step_trajectory", "closing_swings", "walk_trajectory", "hold_trajectory", "crawl_order",
+           "crawl_trajectory",
            "tripod_trajectory"]
 
 
@@ -396,7 +398,8 @@ def climb_step_trajectory(robot: Robot, start: np.ndarray, params: GaitParameter
     top in one swing, the feet ending together (the paper's fig. 4: CoM onto the rear foot,
     front foot onto the step, CoM onto it, rear foot onto the step, settle); a robot standing
     on several keeps its footprint and walks up stride by stride, no sole landing on the
-    edge (:mod:`redundo.gait.footholds`)."""
+    edge (:mod:`redundo.gait.footholds`). A biped whose feet stand wider apart than its hips
+    first brings its hind foot up behind the front one on the ground (:func:`closing_swings`)."""
     start = np.asarray(start, dtype=float)
     layout = layout_of(robot, start)
     groups = pattern_of(robot, layout, pattern)
@@ -409,7 +412,56 @@ def climb_step_trajectory(robot: Robot, start: np.ndarray, params: GaitParameter
                         packed=one_standing)
     footholds = Footholds(goals, None if one_standing else lengths.stride, terrain, soles,
                           lengths.step_gap, lengths.top_margin)
-    return gait_trajectory(robot, start, groups, footholds, params, lengths.clearance, "settle-top"), terrain
+    approach = closing_swings(robot, layout, soles, lengths.top_margin) if one_standing else []
+    positions = np.array(start)
+    for swing in approach:
+        for foot, landing in zip(swing.feet, swing.landings, strict=True):
+            positions[layout.feet.index(foot)] = landing
+    swings = approach + plan_swings(layout_of(robot, positions), groups, footholds)
+    return contact_schedule(robot, start, swings, params, terrain, lengths.clearance, "settle-top"), terrain
+
+
+_WIDER = 1e-9
+"""[m] feet further apart than their hips by more than this stand wider than the hips."""
+
+
+def closing_swings(robot: Robot, layout: Layout, soles: np.ndarray, spacing: float) -> list[Swing]:
+    """The swings that bring a side's feet together before a climb on one standing foot, where
+    they stand wider apart (along x) than their hips: each foot, from the front, lands on the
+    ground *spacing* [m] (the top margin: the feet's spacing on the top) behind the sole ahead
+    of it. None where the feet stand no wider than their hips (under them), nor where a foot
+    is already that near the one ahead.
+
+    Why: the first swing of such a climb takes the front foot a sole and two margins past the
+    step's edge while the CoM is held over the hind sole. Its hip, carried with the body over
+    the hind foot, is then behind the landing by the swing's length plus how much wider than
+    the hips the feet stand: a foot that the nominal stance puts ahead of its hip asks that
+    much more reach of its leg than a foot standing under it. Three and four links of
+    0.75 m, the front foot 0.106 m ahead of its hip: the CoM could be held at best 11 mm inside
+    the hind sole with the swing leg straight (joints at their limits), its incidence at 30 deg
+    and the chassis at its tilt bound, and the law left the sole by 11 mm (117 mm at 40 / 30
+    samples); after the closing step, its lowest margin is 24 mm (21 mm at 40 / 30)."""
+    from ..model.state import compute_state
+
+    hips = compute_state(robot, robot.neutral()).hips_position[:, 0]
+    hip_of = {robot.legs[k].foot: float(hips[k]) for k in range(len(robot.legs))}
+    positions = np.array(layout.positions, dtype=float)
+    swings: list[Swing] = []
+    for side in layout.sides:
+        for hind, front in reversed(list(zip(side[:-1], side[1:], strict=True))):
+            a, b = layout.feet.index(hind), layout.feet.index(front)
+            if a not in hip_of or b not in hip_of:
+                continue
+            apart = positions[b, 0] - positions[a, 0]
+            if apart <= hip_of[b] - hip_of[a] + _WIDER:
+                continue
+            landing = positions[a].copy()
+            landing[0] = positions[b, 0] - 0.5 * (soles[a] + soles[b]) - spacing
+            if landing[0] <= positions[a, 0] + _WIDER:
+                continue
+            positions[a] = landing
+            swings.append(Swing((hind,), landing[None, :]))
+    return swings
 
 
 def crawl_order(robot: Robot, start: np.ndarray) -> tuple[str, ...]:
