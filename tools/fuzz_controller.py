@@ -92,6 +92,11 @@ class Report:
     largest_step_cpu: float = 0.0
     """[s] the most CPU time one step() call took (this process's, all threads)."""
     largest_step_cpu_case: str = ""
+    first_step_cpu: float = 0.0
+    """[s] the CPU time of the run's first step() call (it may compile the kernel)."""
+    largest_later_step_cpu: float = 0.0
+    """[s] the most CPU time one step() call took after the first."""
+    largest_later_step_cpu_case: str = ""
     configurations: Counter[str] = field(default_factory=Counter)
     targets: Counter[str] = field(default_factory=Counter)
     seconds: float = 0.0
@@ -294,6 +299,10 @@ def _episode(robot: Robot, draw: _Draw, controller: Controller, report: Report, 
             report.largest_step, report.largest_step_case = elapsed, case
         if cpu > report.largest_step_cpu:
             report.largest_step_cpu, report.largest_step_cpu_case = cpu, case
+        if report.steps == 1:
+            report.first_step_cpu = cpu
+        elif cpu > report.largest_later_step_cpu:
+            report.largest_later_step_cpu, report.largest_later_step_cpu_case = cpu, case
         if not isinstance(step.status, StepStatus):
             report.unexpected.append(f"{case}: status {step.status!r}")
         if not _finite(step.q, step.dq, step.q_next, controller.q):
@@ -341,7 +350,10 @@ def summary(report: Report) -> str:
              f"{len(report.log_failures)} unreadable; reset = new controller in "
              f"{report.fresh_checks - len(report.poisoned)} of {report.fresh_checks} checks",
              f"  largest step: {report.largest_step * 1e3:.2f} ms wall clock ({report.largest_step_case}); "
-             f"{report.largest_step_cpu * 1e3:.2f} ms of CPU ({report.largest_step_cpu_case})"]
+             f"{report.largest_step_cpu * 1e3:.2f} ms of CPU ({report.largest_step_cpu_case})",
+             f"  first step {report.first_step_cpu * 1e3:.2f} ms of CPU (it may compile the kernel); "
+             f"after it, largest {report.largest_later_step_cpu * 1e3:.2f} ms of CPU "
+             f"({report.largest_later_step_cpu_case})"]
     for text in (report.unexpected + report.non_finite + report.log_failures + report.poisoned)[:5]:
         lines.append("  ! " + text.replace("\n", "\n    "))
     return "\n".join(lines)
