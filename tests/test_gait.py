@@ -37,9 +37,11 @@ from redundo.gait.schedule import (
 )
 from redundo.gait.trajectory import (
     GROW,
+    SHRINK,
     FeetTrajectory,
     minimum_jerk,
     read_feet_file,
+    s_curve,
     swing_profile,
     target_supports,
     write_feet_csv,
@@ -164,6 +166,33 @@ def test_minimum_jerk_ends_and_clipping():
         speed = (minimum_jerk(end + h) - minimum_jerk(end - h)) / (2 * h)
         accel = (minimum_jerk(end + h) - 2 * minimum_jerk(end) + minimum_jerk(end - h)) / h**2
         assert abs(speed) < 1e-8 and abs(accel) < 1e-3, f"s = {end}: speed {speed}, acceleration {accel}"
+
+
+@pytest.mark.parametrize("ramp", [0.1, 0.05, 0.25])
+def test_s_curve_is_rest_to_rest_with_the_least_peak_acceleration(ramp):
+    """Ends at rest, clipped, monotonic, point-symmetric; acceleration continuous, a
+    trapezoid of peak 4 / (1 - 2 ramp) (the default's 5 and jerk 50 below the minimum-jerk
+    polynomial's 5.77 and 60), peak speed 2."""
+    np.testing.assert_allclose(s_curve([-0.5, 0.0, 0.5, 1.0, 1.5], ramp), [0.0, 0.0, 0.5, 1.0, 1.0],
+                               atol=1e-15)
+    h = 1e-4
+    grid = np.linspace(0, 1, 10001)
+    x = s_curve(grid, ramp)
+    assert np.all(np.diff(x) >= 0), "s_curve is not monotonic on [0, 1]"
+    np.testing.assert_allclose(x + x[::-1], 1.0, atol=1e-12, err_msg="not point-symmetric about (1/2, 1/2)")
+    speed = np.gradient(x, h)
+    accel = np.diff(x, 2) / h**2
+    peak = 4 / (1 - 2 * ramp)
+    assert speed.max() == pytest.approx(2.0, abs=1e-6)
+    assert accel.max() == pytest.approx(peak, rel=1e-3) and accel.min() == pytest.approx(-peak, rel=1e-3)
+    assert np.abs(np.diff(accel)).max() <= peak / ramp * h * 1.01, "the acceleration jumps"
+    for end in (0.0, 1.0):
+        assert abs(accel[0 if end == 0 else -1]) <= peak / ramp * h * 1.01
+    if ramp == 0.1:
+        jerk = np.abs(np.diff(accel)).max() / h
+        assert peak < 5.77 and jerk == pytest.approx(50.0, rel=1e-3)
+    with pytest.raises(InputError, match="ramp"):
+        s_curve(0.5, 0.0)
 
 
 P0 = np.array([-0.125, 0.04, 0.0])
@@ -554,13 +583,13 @@ def test_target_supports(request, trajectories, robot_name, gait):
             lo = np.array([regions[n].lo for n in range(a, b + 1)])
             hi = np.array([regions[n].hi for n in range(a, b + 1)])
             # from the region the sample before held the CoM in (the settle's: every sole),
-            # never jumping: per sample at most the minimum-jerk speed 1.875 of the growth
-            # (over GROW of the samples) and of the shrinking (over 0.9), times the hull's width
+            # never jumping: per sample at most the s-curve's peak speed 2 of its leading side
+            # (over GROW of the samples) and of its trailing side (over SHRINK), times the hull's width
             held, sole = hull(a, trajectory.stance[a - 1]), hull(a, trajectory.stance[a])
             full = hull(a, trajectory.contacts[a])
             assert trajectory.stance[a] != trajectory.contacts[a], f"{name}: not a transfer"
             n_samples = b - a + 1
-            bound = 1.875 * (1 / GROW + 1 / 0.9) / n_samples * (full[1] - full[0])
+            bound = 2.0 * (1 / GROW + 1 / SHRINK) / n_samples * (full[1] - full[0])
             jump = max(np.abs(np.diff(np.concatenate([[held[0]], lo]))).max(),
                        np.abs(np.diff(np.concatenate([[held[1]], hi]))).max())
             assert jump <= bound + 1e-12, f"{gait} {name}: the region jumps by {jump} m (bound {bound})"

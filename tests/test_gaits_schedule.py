@@ -29,7 +29,7 @@ from redundo.gait.schedule import (
     tripod_trajectory,
     walk_trajectory,
 )
-from redundo.gait.trajectory import FeetTrajectory, target_supports
+from redundo.gait.trajectory import GROW, SHRINK, FeetTrajectory, target_supports
 from redundo.model.geometry import leg_length
 from redundo.model.terrain import Terrain
 from redundo.objective.support import Interval
@@ -315,9 +315,9 @@ def test_the_com_region_lies_in_the_contact_soles_and_never_jumps(name, gait):
     """Each sample's target region is inside the hull H of its contact soles (the physical
     support). When a foot lands, the region does not jump from the stance soles' hull P to H
     (Hausdorff distance d(P, H)): over a shift of N samples no point of it moves further per
-    sample than 1.875 (the minimum-jerk peak speed) x (d(P, H) / (0.2 N) + d(H, S) / (0.9 N)),
-    S the new stance soles' hull (growing over GROW = 0.2 of the shift, shrinking by 0.9 of it);
-    0.29 of the jump here (N = 40)."""
+    sample than 2 (the s-curve's peak speed) x (d(P, H) / (GROW N) + d(H, S) / (SHRINK N)),
+    S the new stance soles' hull (its leading side leaving P over GROW = 0.9 of the shift, its
+    trailing side reaching S over SHRINK = 1 of it)."""
     from redundo.objective.support import support_from_feet
 
     r = robot(name)
@@ -339,7 +339,7 @@ def test_the_com_region_lies_in_the_contact_soles_and_never_jumps(name, gait):
         hull = support_from_feet(r.spec, feet, trajectory.contacts[a])
         stance = support_from_feet(r.spec, feet, trajectory.stance[a])
         jump = hausdorff(held, hull)
-        bound = 1.875 * (jump / 0.2 + hausdorff(hull, stance) / 0.9) / (b - a + 1)  # GROW = 0.2
+        bound = 2.0 * (jump / GROW + hausdorff(hull, stance) / SHRINK) / (b - a + 1)
         moves = [hausdorff(regions[n - 1], regions[n]) for n in range(a, b + 1)]
         assert max(moves) <= bound + 1e-12, f"{gait} {phase}: the region moves {max(moves)} m in a sample"
         grown += jump > 0

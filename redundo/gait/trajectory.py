@@ -7,18 +7,22 @@ to be over (``stance[n]``, a subset of the contacts) and a phase name.
 
 The CoM's target region of each sample (:func:`target_supports`): the hull of the
 stance soles; during a *transfer* (a run of samples in which the stance is a strict
-subset of the contacts, feet fixed), the region grows smoothly from the region of the
-sample before it (the stance soles' hull it had, when a foot has just landed) to the hull
-of all contact soles over the first :data:`GROW` fraction of the run, while it shrinks
-smoothly to the stance soles by its ``shrink`` fraction (an interval's ends move; a 3D
-robot's polygon is the Minkowski combination); a settle after a swing grows from the
-stance soles' hull of the sample before to every sole over the whole settle. So the CoM is
-always inside the region it is asked to be in, the region is always inside the physical
-support, and it never jumps: a region that grew at once when a swing foot landed (from the
-stance sole to both soles) drove saturated null-space steps whose second-order drift of the
-feet outlasted the sample (TALOS's walk: 1.7e-6 rad of sole orientation, 1.2e-5 m at a
-sample's end), and one that grew over the first fifth of the transfer moved the CoM fast
-enough for its ZMP to leave the soles by 0.1 m (docs/statics.md, "Quasi-static timing").
+subset of the contacts, feet fixed), the region shrinks smoothly to the stance soles over
+the whole run (:data:`SHRINK`) from the hull of all contact soles or, when a foot has just
+landed, from the region of the sample before it (the stance soles' hull it had), whose
+leading side leaves it over the first :data:`GROW` fraction of the run (an interval's ends
+move; a 3D robot's polygon is the Minkowski combination); a settle after a swing grows from
+the stance soles' hull of the sample before to every sole over the whole settle. Every
+region moves with the :func:`s-curve <s_curve>`, the profile of least peak acceleration for
+its jerk (the CoM, pushed by a side of its region, accelerates with it, and the ZMP's
+distance to the CoM projection is that acceleration times the CoM height over g). So the
+CoM is always inside the region it is asked to be in, the region is always inside the
+physical support, and it never jumps: a region that grew at once when a swing foot landed
+(from the stance sole to both soles) drove saturated null-space steps whose second-order
+drift of the feet outlasted the sample (TALOS's walk: 1.7e-6 rad of sole orientation,
+1.2e-5 m at a sample's end), and one that grew over the first fifth of the transfer moved
+the CoM fast enough for its ZMP to leave the soles by 0.1 m (docs/statics.md, "Quasi-static
+timing").
 
 Files (``redundo simulate --feet FILE``), validated on load:
 
@@ -53,7 +57,7 @@ from ..io.documents import read_document
 from ..model.spec import Spec
 from ..objective.support import Interval, Polygon, SupportRegion, support_from_feet
 
-__all__ = ["FeetTrajectory", "minimum_jerk", "swing_profile", "target_supports", "read_feet_file",
+__all__ = ["FeetTrajectory", "minimum_jerk", "s_curve", "swing_profile", "target_supports", "read_feet_file",
            "write_feet_csv", "MAX_SAMPLES", "MAX_FILE_BYTES"]
 
 FORMAT = 1
@@ -68,6 +72,35 @@ def minimum_jerk(s: np.ndarray | float) -> np.ndarray:
     """10 s^3 - 15 s^4 + 6 s^5 on [0, 1], clipped: zero velocity and acceleration at both ends."""
     x = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
     return np.asarray(x * x * x * (10.0 + x * (-15.0 + 6.0 * x)))
+
+
+RAMP = 0.1
+"""The jerk ramps of :func:`s_curve`, as a fraction of its time: peak acceleration 5 and jerk 50,
+both below the minimum-jerk polynomial's 5.77 and 60 (over a unit distance and time)."""
+
+
+def s_curve(s: np.ndarray | float, ramp: float = RAMP) -> np.ndarray:
+    """A rest-to-rest profile on [0, 1], clipped, whose acceleration is a trapezoid: it rises
+    linearly over *ramp*, holds, and falls back to 0 at s = 1/2 (then the same, negated).
+
+    For a given jerk bound it is the profile of least peak acceleration, 4 / (1 - 2 ramp)
+    (5 at the default :data:`RAMP`; a bang-bang profile's 4 at ramp = 0, the minimum-jerk
+    polynomial's 5.77 lies between), its peak speed 2. Zero velocity and acceleration at both
+    ends, the acceleration continuous. The CoM's target regions move with it: the ZMP's
+    distance to the CoM projection is its horizontal acceleration times the CoM height over g
+    (:mod:`redundo.physics.zmp`), so it is the acceleration's peak that counts.
+    """
+    if not 0.0 < ramp <= 0.25:
+        raise InputError(f"s-curve ramp = {ramp!r}: must be in (0, 1/4]")
+    x = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
+    peak = 4.0 / (1.0 - 2.0 * ramp)
+    u = np.minimum(x, 1.0 - x)  # the profile is point-symmetric about (1/2, 1/2)
+    rising = peak * u ** 3 / (6.0 * ramp)
+    held = peak * (ramp * ramp / 6.0 + ramp * (u - ramp) / 2.0 + (u - ramp) ** 2 / 2.0)
+    e = 0.5 - u
+    falling = 0.5 - 2.0 * e + peak * e ** 3 / (6.0 * ramp)
+    half = np.where(u <= ramp, rising, np.where(u <= 0.5 - ramp, held, falling))
+    return np.asarray(np.where(x <= 0.5, half, 1.0 - half))
 
 
 def swing_profile(p0: np.ndarray, p1: np.ndarray, apex: float, s: np.ndarray,
@@ -158,20 +191,28 @@ def _interpolate(a: SupportRegion, b: SupportRegion, w: float) -> SupportRegion:
     raise InputError(f"cannot shrink a {a.kind} support region into a {b.kind} one")
 
 
-GROW = 1.0
-"""The fraction of a transfer over which its region grows from the previous one to the hull
-of every contact sole (:func:`target_supports`): the whole transfer (0.2 moved the CoM too
-fast for the ZMP; a region sliding from one sole to the other, or growing more slowly, let a
-climb onto a step of 0.75 l leave its region: docs/statics.md)."""
+GROW = 0.9
+"""The fraction of a transfer after a landing by which its region has left the sole(s) the CoM
+was held over (:func:`target_supports`): the side of the region that leads the CoM moves
+over 0.9 of the transfer, the side that trails it over the whole transfer
+(:data:`SHRINK`), so the region is wider than a sole while it moves. A side leading by a
+minimum-jerk growth over the whole transfer compounded with the shrinking moved the CoM at
+up to 0.49 m/s^2 on the climb-step (its ZMP 24 mm from the CoM projection); a region sliding
+from one sole to the other, no wider than a sole, let a climb onto a step of 0.75 l leave
+its region (docs/statics.md, "Quasi-static timing")."""
+
+SHRINK = 1.0
+"""The fraction of a transfer over which its region shrinks to the stance soles."""
 
 
-def target_supports(spec: Spec, trajectory: FeetTrajectory, shrink: float = 0.9) -> list[SupportRegion]:
+def target_supports(spec: Spec, trajectory: FeetTrajectory, shrink: float = SHRINK) -> list[SupportRegion]:
     """The CoM's target region of every sample (see the module doc). A transfer's region at
     a fraction s of it is the Minkowski combination (1 - w) H + w S of the hull S of its
-    stance soles and H, the hull of every contact sole, or, over the first :data:`GROW`
-    fraction when a foot has just landed, (1 - g) P + g H, P the previous sample's stance
-    soles' hull; w = m(s / shrink) and g = m(s / GROW), m the minimum-jerk polynomial. A
-    settle after a swing: (1 - m(s)) P + m(s) H."""
+    stance soles and H, the hull of every contact sole, with w = c(s / shrink), c the
+    :func:`s_curve`; when a foot has just landed, (1 - f) P + (f - w) H + w S, P the previous
+    sample's stance soles' hull and f = max(c(s / GROW), w): the side of P that leads
+    moves with f, the side of S that trails with w, both at the s-curve's least peak
+    acceleration. A settle after a swing: (1 - c(s)) P + c(s) H."""
     if not 0 < shrink <= 1:
         raise InputError(f"shrink = {shrink!r}: must be in (0, 1]")
     regions: list[SupportRegion] = []
@@ -192,15 +233,17 @@ def target_supports(spec: Spec, trajectory: FeetTrajectory, shrink: float = 0.9)
             if set(stance) == set(contacts):
                 if grows:  # a settle after a swing: from the region the CoM was held in, over the whole run
                     held = support_from_feet(spec, feet, before)
-                    target = _interpolate(held, target, float(minimum_jerk((j - k + 1) / samples)))
+                    target = _interpolate(held, target, float(s_curve((j - k + 1) / samples)))
                 regions.append(target)
                 continue
             hull = support_from_feet(spec, feet, contacts)
             s = (j - k + 1) / samples
-            if grows and s < GROW:  # from the region the CoM was held in, growing to the hull
-                held = support_from_feet(spec, feet, before)
-                hull = _interpolate(held, hull, float(minimum_jerk(s / GROW)))
-            w = float(minimum_jerk((j - k + 1) / max(1.0, shrink * samples)))
+            w = float(s_curve((j - k + 1) / max(1.0, shrink * samples)))
+            if grows:  # from the region the CoM was held in: (1 - f) P + (f - w) H + w S
+                lead = max(float(s_curve(s / GROW)), w)
+                if lead < 1.0:
+                    held = support_from_feet(spec, feet, before)
+                    hull = _interpolate(held, hull, (lead - w) / (1.0 - w))
             regions.append(_interpolate(hull, target, w))
         k = end + 1
     return regions
