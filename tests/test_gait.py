@@ -169,7 +169,7 @@ def test_minimum_jerk_ends_and_clipping():
 
 
 @pytest.mark.parametrize("ramp", [0.1, 0.05, 0.25])
-def test_s_curve_is_rest_to_rest_with_the_least_peak_acceleration(ramp):
+def test_s_curve_is_rest_to_rest_with_a_trapezoidal_acceleration(ramp):
     """Ends at rest, clipped, monotonic, point-symmetric; acceleration continuous, a
     trapezoid of peak 4 / (1 - 2 ramp) (the default's 5 and jerk 50 below the minimum-jerk
     polynomial's 5.77 and 60), peak speed 2."""

@@ -13,16 +13,16 @@ landed, from the region of the sample before it (the stance soles' hull it had),
 leading side leaves it over the first :data:`GROW` fraction of the run (an interval's ends
 move; a 3D robot's polygon is the Minkowski combination); a settle after a swing grows from
 the stance soles' hull of the sample before to every sole over the whole settle. Every
-region moves with the :func:`s-curve <s_curve>`, the profile of least peak acceleration for
-its jerk (the CoM, pushed by a side of its region, accelerates with it, and the ZMP's
-distance to the CoM projection is that acceleration times the CoM height over g). So the
-CoM is always inside the region it is asked to be in, the region is always inside the
-physical support, and it never jumps: a region that grew at once when a swing foot landed
-(from the stance sole to both soles) drove saturated null-space steps whose second-order
-drift of the feet outlasted the sample (TALOS's walk: 1.7e-6 rad of sole orientation,
-1.2e-5 m at a sample's end), and one that grew over the first fifth of the transfer moved
-the CoM fast enough for its ZMP to leave the soles by 0.1 m (docs/statics.md, "Quasi-static
-timing").
+region moves with the :func:`s-curve <s_curve>`, a jerk-limited profile of lower peak
+acceleration than the minimum-jerk polynomial (the CoM, pushed by a side of its region,
+accelerates with it, and the ZMP's distance to the CoM projection is that acceleration times
+the CoM height over g). So the CoM is always inside the region it is asked to be in, the
+region is always inside the physical support, and it never jumps: a region that grew at
+once when a swing foot landed (from the stance sole to both soles) drove saturated
+null-space steps whose second-order drift of the feet outlasted the sample (TALOS's walk:
+1.7e-6 rad of sole orientation, 1.2e-5 m at a sample's end), and one that grew over the
+first fifth of the transfer moved the CoM fast enough for its ZMP to leave the soles by
+0.1 m (docs/statics.md, "Quasi-static timing").
 
 Files (``redundo simulate --feet FILE``), validated on load:
 
@@ -83,12 +83,13 @@ def s_curve(s: np.ndarray | float, ramp: float = RAMP) -> np.ndarray:
     """A rest-to-rest profile on [0, 1], clipped, whose acceleration is a trapezoid: it rises
     linearly over *ramp*, holds, and falls back to 0 at s = 1/2 (then the same, negated).
 
-    For a given jerk bound it is the profile of least peak acceleration, 4 / (1 - 2 ramp)
-    (5 at the default :data:`RAMP`; a bang-bang profile's 4 at ramp = 0, the minimum-jerk
-    polynomial's 5.77 lies between), its peak speed 2. Zero velocity and acceleration at both
-    ends, the acceleration continuous. The CoM's target regions move with it: the ZMP's
-    distance to the CoM projection is its horizontal acceleration times the CoM height over g
-    (:mod:`redundo.physics.zmp`), so it is the acceleration's peak that counts.
+    Its peak acceleration is 4 / (1 - 2 ramp), its peak jerk 4 / (ramp (1 - 2 ramp)): 5 and 50
+    at the default :data:`RAMP`, below the minimum-jerk polynomial's 5.77 and 60, and towards
+    the bang-bang profile's 4 (the least a rest-to-rest motion can have) as ramp goes to 0;
+    its peak speed 2. Zero velocity and acceleration at both ends, the acceleration continuous.
+    The CoM's target regions move with it: the ZMP's distance to the CoM projection is its
+    horizontal acceleration times the CoM height over g (:mod:`redundo.physics.zmp`), so it
+    is the acceleration's peak that counts.
     """
     if not 0.0 < ramp <= 0.25:
         raise InputError(f"s-curve ramp = {ramp!r}: must be in (0, 1/4]")
@@ -211,8 +212,8 @@ def target_supports(spec: Spec, trajectory: FeetTrajectory, shrink: float = SHRI
     stance soles and H, the hull of every contact sole, with w = c(s / shrink), c the
     :func:`s_curve`; when a foot has just landed, (1 - f) P + (f - w) H + w S, P the previous
     sample's stance soles' hull and f = max(c(s / GROW), w): the side of P that leads
-    moves with f, the side of S that trails with w, both at the s-curve's least peak
-    acceleration. A settle after a swing: (1 - c(s)) P + c(s) H."""
+    moves with f, the side of S that trails with w, each with one s-curve. A settle after
+    a swing: (1 - c(s)) P + c(s) H."""
     if not 0 < shrink <= 1:
         raise InputError(f"shrink = {shrink!r}: must be in (0, 1]")
     regions: list[SupportRegion] = []
