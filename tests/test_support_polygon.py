@@ -130,6 +130,23 @@ def test_hull_is_counter_clockwise_without_collinear_points():
     assert Polygon(square).margin([2.0, 2.0]) == pytest.approx(-math.sqrt(2.0))
 
 
+@pytest.mark.parametrize("turn", [0.0, 1e-12, -1e-12, 1e-10])
+def test_two_soles_side_by_side_turned_by_rounding_keep_their_corners(turn):
+    """Two 0.2 x 0.13 m soles side by side, each turned by *turn* about its centre (TALOS's
+    stance: its soles' yaw is 1e-12 rad, not 0): the hull is the 0.2 x 0.3 m rectangle. When
+    convex_hull tested collinearity with a tolerance inside its chain, 1e-12 rad sorted a sole's back corners
+    by x against their y and an outer corner was dropped (area 0.034 m^2, margin 10.9 mm)."""
+    c, s = math.cos(turn), math.sin(turn)
+    corners = [[c * dx - s * dy, y0 + s * dx + c * dy] for y0 in (-0.085, 0.085)
+               for dx, dy in ((-0.1, -0.065), (0.1, -0.065), (0.1, 0.065), (-0.1, 0.065))]
+    polygon = Polygon(corners)
+    assert polygon.area == pytest.approx(0.06, abs=1e-9)
+    assert polygon.margin([0.0, 0.072]) == pytest.approx(0.078, abs=1e-9)
+    hull = convex_hull(np.array(corners))
+    assert tuple(hull[0]) == min(map(tuple, hull.tolist())), "the first vertex is the lowest (x, y)"
+    assert _area(hull) > 0, "counter-clockwise"
+
+
 # ------------------------------------------------------------------- degenerate regions
 @pytest.mark.parametrize("points,kind", [
     ([[0.0, 0.0], [0.4, 0.3]], "segment"),               # two point feet

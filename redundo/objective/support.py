@@ -116,7 +116,16 @@ class Interval(SupportRegion):
 def convex_hull(points: np.ndarray) -> np.ndarray:
     """Convex hull of 2D points (n, 2), counter-clockwise, first vertex the lowest x (then y),
     without repeated or collinear vertices (Andrew's monotone chain). One point or two
-    give themselves (a point, a segment); so do collinear points (the segment's ends)."""
+    give themselves (a point, a segment); so do collinear points (the segment's ends).
+
+    The chain is built exactly (a turn that is not strictly counter-clockwise drops its
+    middle point); then every vertex within rounding of its neighbours' segment is dropped:
+    |cross| <= 1e-12 s^2 (s the points' extent, at least 1 m) with the vertex projecting
+    between them, or within 1e-6 s of a neighbour. (A tolerance inside the chain instead
+    dropped true corners: two soles side by side, turned by 1e-12 rad, sort their back
+    corners' x in another order than their y, and the near-collinear test then removed an
+    outer corner, leaving a parallelogram: TALOS's step-prep margin changed from 70.7 to
+    9.6 mm with a 1e-12 change of its start.)"""
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
     if len(pts) == 0:
         raise InputError("a convex hull needs at least one point")
@@ -131,18 +140,36 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
         return np.array(ordered, dtype=float)
     lower: list[tuple[float, float]] = []
     for p in ordered:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= tol:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0.0:
             lower.pop()
         lower.append(p)
     upper: list[tuple[float, float]] = []
     for p in reversed(ordered):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= tol:
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0.0:
             upper.pop()
         upper.append(p)
     hull = lower[:-1] + upper[:-1]
+
+    def rounding(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> bool:
+        """Whether *a* is within rounding of the segment o-b (see the doc)."""
+        if min((a[0] - c[0]) ** 2 + (a[1] - c[1]) ** 2 for c in (o, b)) <= tol:
+            return True
+        between = ((a[0] - o[0]) * (b[0] - o[0]) + (a[1] - o[1]) * (b[1] - o[1]) >= 0.0
+                   and (a[0] - b[0]) * (o[0] - b[0]) + (a[1] - b[1]) * (o[1] - b[1]) >= 0.0)
+        return between and abs(cross(o, a, b)) <= tol
+
+    dropped = True
+    while dropped and len(hull) > 2:
+        dropped = False
+        for i in range(len(hull)):
+            if rounding(hull[i - 1], hull[i], hull[(i + 1) % len(hull)]):
+                del hull[i]
+                dropped = True
+                break
     if len(hull) < 2:  # every point within tolerance of one
         hull = [ordered[0], ordered[-1]]
-    return np.array(hull, dtype=float)
+    first = hull.index(min(hull))
+    return np.array(hull[first:] + hull[:first], dtype=float)
 
 
 def _edges(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
