@@ -7,7 +7,7 @@ For the default backend (``proxqp``) this module keeps, per contact set (the tup
 the ground), what does not change from one step to the next:
 
 - the **layout** of the contact points (which foot each corner belongs to, its offsets in
-  the sole's own axes, the sums that give each foot's total force), so that the points, their
+  the sole's own axes, which feet are in contact), so that the points, their
   Jacobians J_c = J_v - [r]_x J_w and the results are a few compiled loops
   (:mod:`redundo.law.kernel.statics`), not Python's;
 - the objective's P of the least-force objective (a constant diagonal per contact set);
@@ -106,10 +106,8 @@ class ContactLayout:
         n = self.n = len(slot)
         self.rows = rows = [0, 2] if robot.planar else [0, 1, 2]
         self.dim = d = len(rows)
-        self.sums = np.zeros((len(names), n))
-        """(nfeet, n): each foot's total force = sums @ the points' world forces."""
-        self.sums[self.point_foot, np.arange(n)] = 1.0
-        self.contact_feet, self.first = np.unique(self.point_foot, return_index=True)
+        self.contact_feet = np.unique(self.point_foot)
+        """the feet in contact, sorted (their totals' friction use is checked)."""
         # the ground's normal does not depend on x (Terrain)
         self.normal = np.ascontiguousarray(terrain.normal_at(0.0), dtype=float)
         self.normals = np.ascontiguousarray(np.broadcast_to(self.normal[rows], (n, d)))
@@ -117,8 +115,6 @@ class ContactLayout:
         self.directions = directions
         self.rows_index = np.array(rows, dtype=np.int64)
         """*rows* as an array (for the compiled code)."""
-        self.embed = np.eye(3)[rows]
-        """(dim, 3): a force's world components from its force coordinates."""
         self.P: np.ndarray | None = None
         """the least-force objective's P (None until used)."""
         self.diagonal: np.ndarray | None = None
