@@ -182,9 +182,11 @@ BREAKDOWN = ("kinematics", "kernel_evaluate", "kernel_direction_box", "step")
 
 def breakdown_run(robot: Robot, steps: int) -> Measure:
     """Where the controller's step goes, part by part along the same run (each part timed
-    on its own at the run's configurations): the Pinocchio passes and reads, the compiled
-    evaluation (V, grad V, analysis, gain), the task step and box, and the whole step
-    (the rest, Python, is the whole step minus the three)."""
+    on its own at the run's configurations): a new configuration's set-up (with Pinocchio's
+    passes, those passes and their reads; with the compiled kinematics, the default, only
+    the bookkeeping: the kinematics are in the evaluation), the compiled evaluation
+    (kinematics, V, grad V, analysis, gain), the task step and box, and the whole step (the
+    rest, Python, is the whole step minus the three)."""
     q0, target = _problem(robot)
     controller = Controller(robot)
 

@@ -316,14 +316,16 @@ def test_evaluation_equals_reference_talos_feet_orientation(talos):
         evaluation_matches_reference(talos, q, target.support, default_objective(talos))
 
 
+@pytest.mark.parametrize("kinematics", ["compiled", "pinocchio"])
 @pytest.mark.parametrize("robot_name", ["biped", "solo12", "talos"])
-def test_frame_jacobians_equal_pinocchio(request, robot_name):
-    """The kernel's frame Jacobians (from data.J) against pin.getFrameJacobian,
-    LOCAL_WORLD_ALIGNED, and its frame placements (read, or derived from the base's: the
-    chassis exactly, a hip's position) against Pinocchio's."""
+def test_frame_jacobians_equal_pinocchio(request, robot_name, kinematics):
+    """The kernel's frame Jacobians (from the compiled kinematics' J, or Pinocchio's data.J)
+    against pin.getFrameJacobian, LOCAL_WORLD_ALIGNED, and its frame placements (compiled; or
+    read, or derived from the base's: the chassis exactly, a hip's position) against Pinocchio's."""
     robot = request.getfixturevalue(robot_name)
     rng = np.random.default_rng(1)
-    controller = Controller(robot)
+    controller = Controller(robot, kinematics=kinematics)
+    assert (controller._tree is not None) == (kinematics == "compiled")
     _, target = step_prep_target(robot)
     derived = 0
     for _ in range(3):
@@ -343,7 +345,38 @@ def test_frame_jacobians_equal_pinocchio(request, robot_name):
             if f not in hips:  # a derived hip's rotation is not used (nor the joint's)
                 assert np.max(np.abs(slot.H[i] - placement)) <= 1e-14, name
             derived += int(controller._source[i] == 0)
+        assert np.max(np.abs(slot.com - pin.centerOfMass(robot.model, data, q))) <= 1e-14
+        assert np.max(np.abs(slot.jcom - pin.jacobianCenterOfMass(robot.model, data, q))) <= 1e-13
     assert derived > 0, "no frame was derived from the base's placement"
+
+
+@pytest.mark.parametrize("robot_name,steps", [("biped", 330), ("solo12", 120), ("talos", 120)])
+def test_compiled_kinematics_step_like_pinocchios(request, robot_name, steps):
+    """The default controller (the compiled kinematics inside the kernel's call) and one on
+    Pinocchio's passes take the same steps, to rounding, along the step-prep."""
+    robot = request.getfixturevalue(robot_name)
+    q0, target = step_prep_target(robot)
+    ours, theirs = Controller(robot), Controller(robot, kinematics="pinocchio")
+    assert ours._tree is not None and theirs._tree is None
+    ours.reset(q0)
+    theirs.reset(q0)
+    statuses = set()
+    for k in range(steps):
+        a, b = ours.step(target), theirs.step(target)
+        assert a.status is b.status and a.backtracks == b.backtracks, f"step {k}: {a.status} vs {b.status}"
+        assert np.max(np.abs(a.q_next - b.q_next)) <= 1e-12, f"step {k}"
+        assert a.next_penalty == pytest.approx(b.next_penalty, rel=1e-12), f"step {k}"
+        statuses.add(a.status)
+    assert StepStatus.OK in statuses
+
+
+def test_a_python_constraint_runs_on_pinocchios_passes(biped):
+    """A user's constraint reads a KinematicState made from Pinocchio's data: that
+    controller runs Pinocchio's passes (the compiled kinematics would leave the data stale)."""
+    objective = default_objective(biped)
+    extra = objective.with_constraint(objective.constraints[0])
+    assert Controller(biped, objective)._tree is not None
+    assert Controller(biped, extra)._tree is None
 
 
 @pytest.mark.parametrize("robot_name", ["biped", "solo12", "talos"])
@@ -428,6 +461,8 @@ def test_controller_evaluates_any_constraint_like_the_reference(biped, solver):
 def test_controller_refuses_bad_calls(biped):
     with pytest.raises(InputError, match=r"solver 'ipopt'; valid: \['qp', 'law'\]"):
         Controller(biped, solver="ipopt")
+    with pytest.raises(InputError, match=r"kinematics 'casadi'; valid: \['compiled', 'pinocchio'\]"):
+        Controller(biped, kinematics="casadi")
     controller = Controller(biped)
     q0, target = step_prep_target(biped)
     with pytest.raises(InputError, match=r"call reset\(q\) first"):

@@ -63,12 +63,24 @@ SHORT = GaitParameters(samples_settle=3, samples_transfer=20, samples_swing=15)
 """Short phases: every phase of a gait, a few hundred inner steps."""
 
 
+TIE = {"ok", "bound_active"}
+"""The statuses of a step met by a step bound with equality: shortened by alpha = 1 (to
+rounding) is "bound_active", not shortened "ok"; which one the last bit decides."""
+
+
 def assert_same_run(compiled: RunLog, reference: RunLog, what: str, atol: float = 1e-9) -> None:
+    """The same statuses and, to *atol*, the same configurations, margins, feet errors and
+    penalties. A status may differ only at a tie (:data:`TIE`): the two steps then are the
+    same to 1e-12 (a step really shortened in one run and not in the other differs by far
+    more)."""
     assert len(compiled) == len(reference), f"{what}: {len(compiled)} vs {len(reference)} steps"
     ours, theirs = compiled.column("status"), reference.column("status")
-    differ = [k for k, (a, b) in enumerate(zip(ours, theirs, strict=True)) if a != b]
-    assert not differ, (f"{what}: statuses differ from step {differ[0]}: {ours[differ[0]]} vs "
-                        f"{theirs[differ[0]]}")
+    dq_ours, dq_theirs = np.diff(compiled["q"], axis=0), np.diff(reference["q"], axis=0)
+    for k, (a, b) in enumerate(zip(ours, theirs, strict=True)):
+        if a == b:
+            continue
+        tie = {a, b} == TIE and k < len(dq_ours) and np.max(np.abs(dq_ours[k] - dq_theirs[k])) <= 1e-12
+        assert tie, f"{what}: statuses differ at step {k}: {a} vs {b}"
     gap = np.abs(compiled["q"] - reference["q"]).max(axis=1)
     worst = int(np.argmax(gap))
     assert gap[worst] <= atol, f"{what}: |q - reference| = {gap[worst]:.3e} at step {worst} > {atol:g}"

@@ -20,11 +20,10 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from redundo.law.kernel import hessian, kinematics, lie
+from redundo.law.tree import TreeError, kinematic_tree
 from redundo.model.robot import URDF_DIR, load_robot
 from redundo.model.stance import stance
 from redundo.model.state import compute_state
-from redundo.planner.compiled import kinematics_tables
-from redundo.planner.errors import PlanError
 from redundo.planner.kinematics import TaskHessian
 
 SETTINGS = settings(deadline=None, max_examples=15,
@@ -70,8 +69,8 @@ def random_configuration(model: pin.Model, rng: np.random.Generator) -> np.ndarr
 
 
 def kinematics_of(model: pin.Model, frames: list[int], feet: list[int] | None = None):
-    record, arrays = kinematics_tables(model, frames, frames if feet is None else feet)
-    return record, arrays
+    tree = kinematic_tree(model, frames, frames if feet is None else feet)
+    return tree.record, tree.fields
 
 
 def models():
@@ -199,5 +198,5 @@ def test_unknown_joints_are_refused():
     model = pin.Model()
     root = model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
     model.addJoint(root, pin.JointModelSpherical(), pin.SE3.Identity(), "ball")
-    with pytest.raises(PlanError, match="'ball' is a JointModelSpherical"):
-        kinematics_tables(model, [], [])
+    with pytest.raises(TreeError, match="'ball' is a JointModelSpherical"):
+        kinematic_tree(model, [], [])

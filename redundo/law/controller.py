@@ -1,14 +1,16 @@
-"""The on-line law for real time: q in, the next q out, one Pinocchio pass per step.
+"""The on-line law for real time: q in, the next q out, one compiled call per configuration.
 
 :class:`Controller` is the law of :mod:`redundo.law.reference` (same analysis, step control,
 QP and statuses; tests/test_controller.py holds the two equal) on the hot path: every run of
-redundo goes through it. Per configuration it tries, it reads from Pinocchio the world joint
-Jacobians, the placements of the feet, chassis and hip frames and the CoM with its Jacobian
-(and, for the gait's terrain term, the joint origins; for the chassis-only CoM, the base's
-placement) into preallocated records, and one call into :mod:`redundo.law.kernel` computes
-the feet task, every compiled constraint family's rows, the penalty, grad V, the analysis
-and the gain; a second call, once the target is known, the task step, the bound-free
-minimiser and the QP's box. ProxSuite (:class:`~redundo.law.qp.BoundedQP`) only when that
+redundo goes through it. Per configuration it tries, one call into :mod:`redundo.law.kernel`
+computes the kinematics (the world joint Jacobians, the placements of the feet, chassis and
+hip frames, the CoM with its Jacobian, and for the gait's terrain term the joint origins, for
+the chassis-only CoM the base's placement: the compiled twin of Pinocchio's passes,
+:mod:`redundo.law.tree`), the feet task, every compiled constraint family's rows, the
+penalty, grad V, the analysis and the gain; a second call, once the target is known, the
+task step, the bound-free minimiser and the QP's box. (With ``kinematics="pinocchio"``, or a
+joint the compiled kinematics do not know, the kinematics are Pinocchio's passes, read into
+preallocated records before the call.) ProxSuite (:class:`~redundo.law.qp.BoundedQP`) only when that
 minimiser is not strictly inside the box.
 
 The compiled families are those of :mod:`redundo.objective` (CoM in the support region,
@@ -16,7 +18,8 @@ the chassis-only CoM, chassis tilt and height, joint sectors, leg incidence, ter
 clearance, posture tracking, joint torques on one sole), each with its weight; any other
 constraint (a user's own,
 through the contract of :mod:`redundo.objective.base`) is evaluated in Python beside them,
-from a :class:`~redundo.model.state.KinematicState` built from the same Pinocchio pass.
+from a :class:`~redundo.model.state.KinematicState` built from the same Pinocchio pass (such
+an objective runs Pinocchio's passes).
 
     controller = Controller(robot)
     controller.reset(q0)
@@ -59,8 +62,15 @@ from .kernel import step as compiled
 from .parameters import SOLVERS, LawParameters, StepStatus, Target
 from .qp import BoundedQP, box_tables
 from .step_control import control
+from .tree import KinematicTree, TreeError, kinematic_tree
 
-__all__ = ["Controller", "ControlStep", "Evaluation", "COMPILED"]
+__all__ = ["Controller", "ControlStep", "Evaluation", "COMPILED", "KINEMATICS"]
+
+KINEMATICS = ("compiled", "pinocchio")
+"""Where a configuration's kinematics come from: the compiled kinematic tree
+(:mod:`redundo.law.tree`, inside the kernel's evaluation; Pinocchio's passes when the
+robot has a joint it does not know, or the objective a Python constraint, which reads
+Pinocchio's data), or Pinocchio's passes always."""
 
 COMPILED: dict[type, int] = {
     CenterOfMassInSupport: records.COM, ChassisCenterOfMassInSupport: records.CHASSIS_COM,
@@ -238,13 +248,17 @@ class Controller:
     """The redundancy law on the hot path (see the module doc).
 
     *objective* defaults to eq. 13 for the robot's spec; *solver* is ``"qp"`` (hard bounds,
-    ProxSuite when one is active) or ``"law"`` (the closed form, no bounds).
+    ProxSuite when one is active) or ``"law"`` (the closed form, no bounds); *kinematics*
+    one of :data:`KINEMATICS` (the same law either way, to rounding).
     """
 
     def __init__(self, robot: Robot, objective: Objective | None = None,
-                 parameters: LawParameters | None = None, solver: str = "qp"):
+                 parameters: LawParameters | None = None, solver: str = "qp", *,
+                 kinematics: str = "compiled"):
         if solver not in SOLVERS:
             raise InputError(f"solver {solver!r}; valid: {list(SOLVERS)}")
+        if kinematics not in KINEMATICS:
+            raise InputError(f"kinematics {kinematics!r}; valid: {list(KINEMATICS)}")
         self.robot = robot
         self.objective = objective or default_objective(robot)
         self.parameters = p = parameters or LawParameters()
@@ -262,6 +276,13 @@ class Controller:
         self._n_joints = robot.model.njoints - 2
         self._split(self.objective)
         self._derive_frames()
+        self._tree: KinematicTree | None = None
+        """the compiled kinematics (:mod:`redundo.law.tree`), or None: Pinocchio's passes."""
+        if kinematics == "compiled" and not self._python:
+            try:
+                self._tree = kinematic_tree(robot.model, self._frames, robot.feet_frames)
+            except TreeError:
+                pass  # a joint the compiled kinematics do not know: Pinocchio's passes
         self._task_step, self._free, self._e = np.zeros(nv), np.zeros(nv), np.zeros(m)
         self._lb, self._ub = np.full(nv, -np.inf), np.full(nv, np.inf)
         self._previous = np.zeros(nv)
@@ -411,8 +432,14 @@ class Controller:
 
     # ------------------------------------------------------------ kinematics and V
     def _kinematics(self, slot: _Slot, q: np.ndarray) -> None:
-        """The Pinocchio passes at *q*, read into *slot*: the only Pinocchio calls of a
-        configuration (``data.J`` is read by the next :meth:`_evaluate`, which must follow)."""
+        """A new configuration *q* in *slot*. With the compiled kinematics, the next
+        :meth:`_evaluate` computes them; otherwise the Pinocchio passes at *q*, read into *slot*:
+        the only Pinocchio calls of a configuration (``data.J`` is read by the next
+        :meth:`_evaluate`, which must follow)."""
+        if self._tree is not None:
+            q.flags.writeable = False
+            slot.q, slot.state, slot.fresh, slot.evaluated_for = q, None, True, None
+            return
         model, data = self.robot.model, self._data
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
@@ -490,7 +517,11 @@ class Controller:
                 n += k
             return compiled.finish(slot.record, n)  # type: ignore[no-any-return]
         self._ensure(slot, self._capacity(len(self._support_rows)))
-        *result, _ = compiled.evaluate(slot.record, slot.q, self._support_rows, slot.fresh)
+        if self._tree is not None:
+            *result, _ = compiled.evaluate_tree(self._tree.record, slot.record, slot.q, self._support_rows,
+                                                slot.fresh)
+        else:
+            *result, _ = compiled.evaluate(slot.record, slot.q, self._support_rows, slot.fresh)
         return tuple(result)  # type: ignore[return-value]
 
     @property
@@ -541,6 +572,8 @@ class Controller:
     def model_changed(self) -> None:
         """The robot model's inertias changed (a payload): read them again at the current q."""
         self._lever[:] = self.robot.model.inertias[1].lever
+        if self._tree is not None:
+            self._tree.masses_changed(self.robot.model)
         slot = self._current_slot()
         for other in self._slots:
             other.evaluated_for = None

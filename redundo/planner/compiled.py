@@ -8,7 +8,7 @@ them and stays at hand for what is computed once: the breakdown a plan file show
 cost of the on-line law's configurations). Its tables are the on-line law's (a
 :class:`~redundo.law.controller.Controller` built for the same objective and law gives the
 kernel's :class:`~redundo.law.kernel.records.Model` and the slot every configuration is
-evaluated in), plus the robot's kinematic tree (:func:`kinematics_tables`). Beyond the
+evaluated in), plus the robot's kinematic tree (:func:`redundo.law.tree.kinematic_tree`). Beyond the
 reference it plans a *window* of the trajectory (:meth:`CompiledProblem.set_window`: the
 receding horizon's), may let the plan choose its start (``free_start``: the first step
 moves q_0 within the feet task's manifold and only the samples after it are costed), and
@@ -38,119 +38,17 @@ from ..law.controller import Controller, _halfspaces, _Slot
 from ..law.kernel import lie, plan_records, records
 from ..law.kernel import planner as compiled
 from ..law.parameters import LawParameters
+from ..law.tree import TreeError, kinematic_tree
 from ..model.robot import Robot
 from ..objective.objective import Objective
 from ..objective.support import SupportRegion
 from .errors import PlanError
 from .problem import CostBreakdown, PlanProblem, check_controls
 
-__all__ = ["CompiledProblem", "CompiledRollout", "kinematics_tables", "base_shift"]
-
-_AXES = {"X": (1.0, 0.0, 0.0), "Y": (0.0, 1.0, 0.0), "Z": (0.0, 0.0, 1.0)}
-_REVOLUTE = {f"JointModelR{k}": a for k, a in _AXES.items()}
-_PRISMATIC = {f"JointModelP{k}": a for k, a in _AXES.items()}
-_UNBOUNDED = {f"JointModelRUB{k}": a for k, a in _AXES.items()}
-_UNALIGNED = {"JointModelRevoluteUnaligned": lie.REVOLUTE, "JointModelPrismaticUnaligned": lie.PRISMATIC}
+__all__ = ["CompiledProblem", "CompiledRollout", "base_shift"]
 _passes = itertools.count()
 _announced = False
 _READY = kernel.CACHE_DIR / "compiled-planner"
-
-
-def _one_dof(joint: Any, name: str) -> tuple[int, tuple[float, ...]]:
-    kind = str(joint.shortname())
-    for table, code in ((_REVOLUTE, lie.REVOLUTE), (_PRISMATIC, lie.PRISMATIC), (_UNBOUNDED, lie.UNBOUNDED)):
-        if kind in table:
-            return code, table[kind]
-    if kind in _UNALIGNED:
-        axis = np.asarray(joint.extract().axis, dtype=float)
-        return _UNALIGNED[kind], tuple(float(a) for a in axis / np.linalg.norm(axis))
-    raise PlanError(f"joint {name!r} is a {kind}; the compiled planner knows revolute and prismatic "
-                    "joints (about x, y, z or an axis), unbounded revolute joints about x, y or z, their "
-                    "composites and the free flyer")
-
-
-def kinematics_tables(model: Any, frames: Sequence[int],
-                      feet: Sequence[int]) -> tuple[plan_records.Kinematics, dict[str, Any]]:
-    """The kinematic tree of a Pinocchio *model* as the kernel's tables
-    (:mod:`redundo.law.kernel.kinematics`), with the world placements of *frames* (frame ids;
-    *feet* are the first of them), and the arrays it holds (Python writes the masses in place
-    when a payload changes them)."""
-    kind: list[int] = []
-    iq: list[int] = []
-    iv: list[int] = []
-    parent: list[int] = []
-    placement: list[np.ndarray] = []
-    axis: list[tuple[float, ...]] = []
-    last = {0: -1}  # a Pinocchio joint's last joint in the tables
-
-    def add(code: int, q_index: int, v_index: int, up: int, where: np.ndarray, a: tuple[float, ...]) -> int:
-        kind.append(code)
-        iq.append(q_index)
-        iv.append(v_index)
-        parent.append(up)
-        placement.append(where)
-        axis.append(a)
-        return len(kind) - 1
-
-    for j in range(1, model.njoints):
-        joint, name = model.joints[j], model.names[j]
-        up = last[int(model.parents[j])]
-        where = np.array(model.jointPlacements[j].homogeneous)
-        short = str(joint.shortname())
-        if short == "JointModelFreeFlyer":
-            last[j] = add(lie.FREE_FLYER, joint.idx_q, joint.idx_v, up, where, (0.0, 0.0, 0.0))
-        elif short == "JointModelComposite":
-            composite = joint.extract()
-            q_index, v_index = int(joint.idx_q), int(joint.idx_v)
-            for k, (sub, sub_placement) in enumerate(zip(composite.joints, composite.jointPlacements,
-                                                         strict=True)):
-                code, a = _one_dof(sub, f"{name} (part {k})")
-                local = np.array(sub_placement.homogeneous)
-                up = add(code, q_index, v_index, up, where @ local if k == 0 else local, a)
-                q_index += int(sub.nq)
-                v_index += int(sub.nv)
-            last[j] = up
-        else:
-            code, a = _one_dof(joint, name)
-            last[j] = add(code, joint.idx_q, joint.idx_v, up, where, a)
-    nv, n_joints = int(model.nv), len(kind)
-    nv_of = {lie.FREE_FLYER: 6}
-    dof_joint = np.empty(nv, dtype=np.int64)
-    for k in range(n_joints):
-        dof_joint[iv[k]:iv[k] + nv_of.get(kind[k], 1)] = k
-    inertias = model.inertias
-    body_mass = np.array([inertias[j].mass for j in range(1, model.njoints)], dtype=float)
-    body_lever = np.array([inertias[j].lever for j in range(1, model.njoints)], dtype=float).reshape(-1, 3)
-    for f in frames:
-        if model.frames[f].parentJoint == 0:
-            raise PlanError(f"frame {model.frames[f].name!r} is fixed to the world: the planner's frames "
-                            "move with the robot")
-    frame_joint = np.array([last[model.frames[f].parentJoint] for f in frames], dtype=np.int64)
-    frame_placement = np.array([model.frames[f].placement.homogeneous for f in frames],
-                               dtype=float).reshape(-1, 4, 4)
-    n_feet = len(feet)
-    foot_dofs = np.zeros((n_feet, nv), dtype=np.int64)
-    foot_ndofs = np.zeros(n_feet, dtype=np.int64)
-    for k, f in enumerate(feet):
-        joints = [model.joints[j] for j in model.supports[model.frames[f].parentJoint] if j > 0]
-        dofs = sorted(v for joint in joints for v in range(joint.idx_v, joint.idx_v + joint.nv))
-        foot_dofs[k, :len(dofs)] = dofs
-        foot_ndofs[k] = len(dofs)
-    fields: dict[str, Any] = dict(
-        kind=np.array(kind, dtype=np.int64), iq=np.array(iq, dtype=np.int64), iv=np.array(iv, dtype=np.int64),
-        parent=np.array(parent, dtype=np.int64), placement=np.array(placement, dtype=float),
-        axis=np.array(axis, dtype=float), dof_joint=dof_joint,
-        body_joint=np.array([last[j] for j in range(1, model.njoints)], dtype=np.int64),
-        body_mass=body_mass, body_lever=np.ascontiguousarray(body_lever),
-        fixed_moment=float(inertias[0].mass) * np.array(inertias[0].lever, dtype=float),
-        total_mass=np.array([sum(float(i.mass) for i in inertias)]),
-        frame_joint=frame_joint, frame_placement=frame_placement,
-        origin_joint=np.array([last[j] for j in range(2, model.njoints)], dtype=np.int64),
-        base_joint=int(last[1]), foot_dofs=foot_dofs, foot_ndofs=foot_ndofs,
-        oMi=np.zeros((n_joints, 4, 4)), J=np.zeros((6, nv)), sub_mass=np.zeros(n_joints),
-        sub_moment=np.zeros((n_joints, 3)), work=np.zeros((1, 4, 4)), work3=np.zeros((2, 3, 3)))
-    record = plan_records.new_kinematics(*(fields[name] for name, _ in plan_records.KINEMATICS_FIELDS))
-    return record, fields
 
 
 def base_shift(robot: Robot, stride: float) -> np.ndarray:
@@ -231,9 +129,10 @@ class CompiledProblem:
             self._halfspaces[n, :len(h)] = h
         self._nhalf = np.array([len(h) for h in halfspaces], dtype=np.int64)
         self._slot = _Slot(self._controller, self._controller._capacity(most))
-        self._kinematics, tables = kinematics_tables(robot.model, self._controller._frames, robot.feet_frames)
-        self._body_mass, self._body_lever = tables["body_mass"], tables["body_lever"]
-        self._total_mass = tables["total_mass"]
+        try:
+            self._tree = kinematic_tree(robot.model, self._controller._frames, robot.feet_frames)
+        except TreeError as error:
+            raise PlanError(f"the compiled planner cannot plan for this robot: {error}") from None
         bounds = reference._bounds
         self._bounds = np.full((n_samples - 1, nv), np.inf) if bounds is None else np.array(bounds)
         self.free_start = bool(free_start)
@@ -263,7 +162,7 @@ class CompiledProblem:
         else:
             self._targets = np.array(self.targets)
         fields: dict[str, Any] = dict(
-            kin=self._kinematics, slot=self._slot.record, corrections=int(corrections),
+            kin=self._tree.record, slot=self._slot.record, corrections=int(corrections),
             targets=self._targets, halfspaces=self._halfspaces, nhalf=self._nhalf, bounds=self._bounds,
             velocity_weight=float(velocity_weight if reference._bounds is not None else 0.0),
             weights=self.weights, window=self._window,
@@ -357,9 +256,7 @@ class CompiledProblem:
     def model_changed(self) -> None:
         """The robot model's inertias changed (a payload): read its masses and CoMs again."""
         model = self.robot.model
-        self._body_mass[:] = [model.inertias[j].mass for j in range(1, model.njoints)]
-        self._body_lever[:] = [model.inertias[j].lever for j in range(1, model.njoints)]
-        self._total_mass[0] = sum(float(i.mass) for i in model.inertias)
+        self._tree.masses_changed(model)
         self._controller._lever[:] = model.inertias[1].lever  # the chassis-only CoM's lever (its tables)
 
     # ------------------------------------------------------------------ passes

@@ -20,15 +20,18 @@ def main() -> int:
     robot = load_robot()
     objective = tracking_objective(gait_objective(robot, Terrain.with_step(0.3, 0.05), massless_legs=True),
                                    robot, robot.neutral() * 0 + 1.0, 1.0)
-    objective = objective.with_constraint(objective.constraints[0])  # a second CoM term: the Python path
-    controller = Controller(robot, objective, LawParameters(dt=0.005))
     q = stance(robot)
-    controller.reset(q)
-    state = controller.state()
-    target = Target(state.task, support_from_feet(robot.spec, state.feet_position, robot.spec.foot_names),
-                    posture=q)
-    for _ in range(3):
-        controller.step(target)
+    # every family on the compiled kinematics, on Pinocchio's passes, and with a second CoM
+    # term (the Python path: Pinocchio's passes, the kernel's rows and finish)
+    for kinematics, extra in (("compiled", False), ("pinocchio", False), ("compiled", True)):
+        controller = Controller(robot, objective.with_constraint(objective.constraints[0]) if extra
+                                else objective, LawParameters(dt=0.005), kinematics=kinematics)
+        controller.reset(q)
+        state = controller.state()
+        target = Target(state.task, support_from_feet(robot.spec, state.feet_position, robot.spec.foot_names),
+                        posture=q)
+        for _ in range(3):
+            controller.step(target)
     from ...physics.statics import Statics, StaticsParameters  # compiles redundo.law.kernel.statics
 
     for least in ("force", "effort"):

@@ -29,15 +29,13 @@ from numba import njit
 from .analysis import backward as solve_upper
 from .analysis import forward as solve_lower
 from .analysis import prepare
-from .com import chassis_com
-from .frames import frame_jacobians, point_jacobians
+from .frames import frame_jacobians
 from .hessian import hessian_products
-from .kinematics import center_of_mass, frame_placements, joint_origins, placements
+from .kinematics import frame_placements, placements
 from .lie import FAST, difference, difference_transpose, integrate, integrate_transpose
 from .penalty import penalty
 from .plan_records import NONE, PERIODIC
-from .records import CHASSIS_COM, TERRAIN
-from .step import direction, rows
+from .step import direction, read_tree, rows
 from .task import feet_task
 
 __all__ = ["forward", "backward", "paper_backward", "evaluate_configuration", "feet_kinematics"]
@@ -59,19 +57,10 @@ def feet_kinematics(plan, q):  # type: ignore[no-untyped-def]
 def evaluate_configuration(plan, q, sample):  # type: ignore[no-untyped-def]
     """Everything the law evaluates at q for the CoM region of trajectory sample *sample*:
     the kinematics, every row, V, grad V and its terms (into the slot); returns V."""
-    kin, slot = plan.kin, plan.slot
-    model = slot.model
-    placements(kin, q)
-    frame_placements(kin, slot.H.shape[0], slot.H)
-    frame_jacobians(kin.J, slot.H, model.frame_masks, slot.jac)
-    center_of_mass(kin, slot.com, slot.jcom)
-    joint_origins(kin, slot.joint_origin, slot.base_H)
-    if model.family_term[TERRAIN] >= 0:
-        point_jacobians(kin.J, slot.joint_origin, model.joint_masks, slot.joint_jac)
-    if model.family_term[CHASSIS_COM] >= 0:
-        chassis_com(model, slot, kin.J)
+    slot = plan.slot
+    read_tree(plan.kin, slot, q)
     nrows = rows(slot, q, plan.halfspaces[sample, :plan.nhalf[sample]], False)
-    return penalty(model, slot, nrows)
+    return penalty(slot.model, slot, nrows)
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")

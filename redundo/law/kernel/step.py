@@ -1,9 +1,10 @@
 """The kernel's entry points: one step's evaluation and, once its target is known, its
 direction (compiled twins of :meth:`redundo.law.reference.RedundancyLaw.step`'s pieces).
 
-A step of :class:`redundo.law.controller.Controller` calls :func:`evaluate` at each
-configuration it tries (or :func:`rows` then, after the Python constraints' rows,
-:func:`finish`), and :func:`direction` once per target.
+A step of :class:`redundo.law.controller.Controller` calls :func:`evaluate_tree` at each
+configuration it tries (the compiled kinematics of :mod:`.kinematics` then the evaluation;
+with Pinocchio's passes instead, :func:`evaluate`, or :func:`rows` then, after the Python
+constraints' rows, :func:`finish`), and :func:`direction` once per target.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from .com import chassis_com, chassis_com_rows, com_rows
 from .frames import frame_jacobians, point_jacobians
 from .incidence import incidence_rows
 from .joints import joint_rows
+from .kinematics import center_of_mass, frame_placements, joint_origins, placements
 from .penalty import penalty
 from .records import CHASSIS_COM, COM, HEIGHT, INCIDENCE, JOINTS, TERRAIN, TILT, TORQUE, TRACKING
 from .task import feet_task
@@ -24,7 +26,8 @@ from .terrain import terrain_rows
 from .torque import torque_rows
 from .tracking import tracking_rows
 
-__all__ = ["rows", "finish", "evaluate", "direction", "feet_error", "bounds", "shortening", "strictly_inside",
+__all__ = ["rows", "finish", "evaluate", "read_tree", "evaluate_tree", "direction", "feet_error", "bounds",
+           "shortening", "strictly_inside",
            "all_finite"]
 
 
@@ -98,6 +101,35 @@ def finish(slot, nrows):  # type: ignore[no-untyped-def]
     if not ok:
         total = np.nan
     return ok, total, sigma, damping, zeta, null_norm
+
+
+@njit(cache=True)
+def read_tree(kin, slot, q):  # type: ignore[no-untyped-def]
+    """What :func:`_read` gives the slot after Pinocchio's passes, from the compiled
+    kinematics of *kin* (:class:`~.plan_records.Kinematics`, :mod:`redundo.law.tree`) at q:
+    every frame's placement and Jacobian, the CoM and its Jacobian, the joint origins and
+    the base's placement, the points' Jacobians and the chassis CoM when their families are on."""
+    model = slot.model
+    placements(kin, q)
+    frame_placements(kin, slot.H.shape[0], slot.H)
+    frame_jacobians(kin.J, slot.H, model.frame_masks, slot.jac)
+    center_of_mass(kin, slot.com, slot.jcom)
+    joint_origins(kin, slot.joint_origin, slot.base_H)
+    if model.family_term[TERRAIN] >= 0:
+        point_jacobians(kin.J, slot.joint_origin, model.joint_masks, slot.joint_jac)
+    if model.family_term[CHASSIS_COM] >= 0:
+        chassis_com(model, slot, kin.J)
+
+
+@njit(cache=True)
+def evaluate_tree(kin, slot, q, support, fresh):  # type: ignore[no-untyped-def]
+    """:func:`evaluate` with the kinematics of a *fresh* configuration from :func:`read_tree`
+    (no Pinocchio passes before it)."""
+    if fresh:
+        read_tree(kin, slot, q)
+    nrows = rows(slot, q, support, False)
+    ok, total, sigma, damping, zeta, null_norm = finish(slot, nrows)
+    return ok, total, sigma, damping, zeta, null_norm, nrows
 
 
 @njit(cache=True)
