@@ -216,9 +216,10 @@ class Polygon(SupportRegion):
         self.band = float(band)
         hull = convex_hull(pts)
         degenerate = ""
+        edges = None
         if len(hull) >= 3:
-            _, _, half = _edges(hull)
-            if 2.0 * float(half.min()) < WIDTH_TOLERANCE:
+            edges = _edges(hull)
+            if 2.0 * float(edges[2].min()) < WIDTH_TOLERANCE:
                 far = np.argmax(np.linalg.norm(hull[:, None, :] - hull[None, :, :], axis=2))
                 i, j = np.unravel_index(far, (len(hull), len(hull)))
                 hull = np.array(sorted([tuple(hull[i]), tuple(hull[j])]))
@@ -235,6 +236,8 @@ class Polygon(SupportRegion):
             region = hull[0] + self.band * np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
         else:
             region = hull
+        if region is not hull or edges is None:
+            edges = _edges(region)
         self.degenerate = degenerate
         """"" for a polygon with an area, "segment" or "point" for a degenerate region."""
         self.points = hull
@@ -242,7 +245,7 @@ class Polygon(SupportRegion):
         self.vertices = region
         """(n >= 3, 2) counter-clockwise vertices of the polygon the CoM constraint uses (the
         band around a degenerate region)."""
-        self._normals, self._offsets, self._half = _edges(region)
+        self._normals, self._offsets, self._half = edges
         self._lines = list(zip(self._normals[:, 0].tolist(), self._normals[:, 1].tolist(),
                                self._offsets.tolist(), strict=True))
         for array in (self.points, self.vertices, self._normals, self._offsets, self._half):

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from ..errors import ScenarioError
+from ..errors import InputError, ScenarioError
 from ..gait.trajectory import FeetTrajectory
 from ..law.controller import Controller
 from ..law.parameters import LawParameters, Target
@@ -82,19 +82,26 @@ def _describe_posture(trajectory: FeetTrajectory, n: int) -> str:
 
 
 def check_reachable(robot: Robot, trajectory: FeetTrajectory, terrain: Terrain, q0: np.ndarray,
-                    tolerance: float = 1e-4, steps: int = 600) -> None:
+                    tolerance: float = 1e-4, steps: int = 600,
+                    targets: Sequence[Target] | None = None) -> None:
     """Solve the posture at the end of each phase (feet on their targets, the CoM over the
     phase's support, the legs off the terrain, joints within their sectors: the QP's hard
-    bounds); raise ScenarioError for one the robot cannot take, naming the limits."""
-    from .trajectory import samples_of
-
+    bounds); raise ScenarioError for one the robot cannot take, naming the limits.
+    *targets*, one per sample, are the trajectory's (:func:`~.trajectory.samples_of`'s, made
+    here when not given: a run that has them passes them, so that the CoM regions are made
+    once; a posture they hold is not tracked here)."""
     controller = Controller(robot, gait_objective(robot, terrain), LawParameters(), solver="qp")
     controller.reset(q0)
-    samples = samples_of(robot, trajectory)
+    if targets is None:
+        from .trajectory import samples_of
+
+        targets = [target for target, _ in samples_of(robot, trajectory)]
+    if len(targets) != len(trajectory):
+        raise InputError(f"{len(targets)} targets for {len(trajectory)} samples: need one per sample")
     ends = [n for n in range(len(trajectory)) if n + 1 == len(trajectory)
             or trajectory.phase[n + 1] != trajectory.phase[n]]
     for n in ends:
-        target = samples[n][0]
+        target = Target(targets[n].task, targets[n].support)
         error, margin, clearance = _posture(controller, target)
         for k in range(1, steps + 1):
             step = controller.step(target)

@@ -111,7 +111,7 @@ def run_trajectory(robot: Robot, trajectory: FeetTrajectory, terrain: Terrain, *
     check_supports(robot, [(phase, region) for phase, region in stands.values() if region is not None])
     q0 = stance(robot, tilt=0.0, feet=trajectory.positions[0], ground=terrain.ground)
     if check:
-        check_reachable(robot, trajectory, terrain, q0)
+        check_reachable(robot, trajectory, terrain, q0, targets=[target for target, _ in samples])
     plant = plant or Plant(robot, terrain, statics)
     contacts = {id(target): sample.contacts for target, sample in samples}
     controller = plant.drive(make_engine(engine, robot, base, parameters, solver), estimator,
