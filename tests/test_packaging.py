@@ -137,11 +137,13 @@ def test_wheel_installed_in_a_fresh_venv_runs_from_anywhere(tmp_path):
 
 @pytest.mark.parametrize(("module", "loads"), [("redundo", False), ("redundo.io.runlog", False),
                                                ("redundo.summary", False), ("redundo.physics.statics", False),
-                                               ("redundo.viewer", False), ("redundo.law.kernel", True)])
+                                               ("redundo.viewer", False), ("redundo.planner", False),
+                                               ("redundo.planner.planfile", False), ("redundo.sweep", False),
+                                               ("redundo.sweep.table", False), ("redundo.law.kernel", True)])
 def test_numba_is_loaded_only_when_the_compiled_law_is_used(module, loads):
-    """``import redundo`` and the modules that read or show runs do not load numba (issue 11:
-    it costs about 0.4 s a process); the statics load it when they first solve; the kernel
-    does (the check can fail)."""
+    """``import redundo`` and the modules that read or show runs, plans and sweep tables do not
+    load numba (issue 11: it costs about 0.4 s a process); the statics load it when they first
+    solve; the kernel does (the check can fail)."""
     code = f"import sys, {module}\nprint('numba' in sys.modules)\n"
     printed = subprocess.run([sys.executable, "-c", code], check=True, timeout=300, capture_output=True,
                              text=True).stdout.split()

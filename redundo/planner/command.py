@@ -50,11 +50,7 @@ from ..io.runlog import RunLog
 from ..law.parameters import LawParameters
 from ..model.robot import Robot
 from ..signals import Interrupted
-from .adjoint import ADJOINTS
-from .plan import INITS
-from .setup import PLANNABLE
-from .solvers import METHODS
-from .tracking import DEFAULT_TRACKING_WEIGHT
+from .names import ADJOINT_NAMES, DEFAULT_TRACKING_WEIGHT, INITS, METHODS, PLANNABLE
 
 __all__ = ["add_plan_command", "plan_command", "track_run", "mpc_run", "PlanProgress", "main"]
 
@@ -84,7 +80,7 @@ def add_plan_arguments(parser: argparse.ArgumentParser, periodic: bool = False) 
     group.add_argument("--method", choices=METHODS, default="lbfgs",
                        help="gradient: the paper's forward-backward gradient method with a line search; "
                             "lbfgs: scipy's L-BFGS on the same cost and exact gradient (default lbfgs)")
-    group.add_argument("--adjoint", choices=sorted(ADJOINTS), default="exact",
+    group.add_argument("--adjoint", choices=sorted(ADJOINT_NAMES), default="exact",
                        help="exact: the discrete adjoint of the problem as implemented; paper: eq. 6, "
                             "which neglects how J^R and N depend on q (gradient method only)")
     group.add_argument("--max-iterations", type=positive_int, default=200, metavar="N",

@@ -20,6 +20,7 @@ from ..errors import InputError
 from ..gait.schedule import GaitParameters
 from ..law.parameters import LawParameters
 from ..model.robot import Robot
+from .names import INITS
 from .planfile import FORMAT, KIND, header_records, sample_entries
 from .problem import CostBreakdown
 from .setup import ENGINES, OnlineRun, PlanningSetup, problem_of, run_online, scenario_setup
@@ -27,7 +28,6 @@ from .solvers import PlanResult, Progress, SolverParameters, solve
 
 __all__ = ["Plan", "make_plan", "INITS"]
 
-INITS = ("online", "zero")
 
 
 @dataclass(frozen=True, eq=False)

@@ -47,12 +47,12 @@ from ..scenarios.gait_scenarios import (
     with_velocity_bound,
 )
 from ..simulation.trajectory import Event, PostureSource, run_trajectory
+from .names import PLANNABLE
 from .problem import PlanProblem
 
 __all__ = ["PLANNABLE", "PlanningSetup", "scenario_setup", "OnlineRun", "run_online", "end_of_sample",
            "truncate", "problem_of", "ENGINES"]
 
-PLANNABLE = ("climb-step", "walk", "disturbance", "crawl")
 
 
 @dataclass(frozen=True, eq=False)

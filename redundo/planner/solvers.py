@@ -42,12 +42,12 @@ import numpy as np
 from ..errors import InputError
 from .adjoint import ADJOINTS
 from .errors import PlanError
+from .names import METHODS
 from .problem import CostBreakdown
 
 __all__ = ["SolverParameters", "PlanResult", "gradient_method", "lbfgs", "solve", "METHODS", "Progress",
            "Problem", "Pass"]
 
-METHODS = ("gradient", "lbfgs")
 
 Progress = Callable[[int, float, float], None]
 """Called with (iteration, cost, |g|_inf) before the first iteration (0) and after each."""

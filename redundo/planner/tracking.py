@@ -22,13 +22,12 @@ from typing import Any
 
 from ..model.robot import Robot
 from ..simulation.trajectory import Event
+from .names import DEFAULT_TRACKING_WEIGHT
 from .planfile import PlanFile, check_robot, check_trajectory
 from .setup import OnlineRun, PlanningSetup, run_online
 
 __all__ = ["track_plan", "DEFAULT_TRACKING_WEIGHT"]
 
-DEFAULT_TRACKING_WEIGHT = 100.0
-"""rho: comparable to the curvature of the CoM penalty mid-support (3 / h^2 x |dx_G/dq|^2)."""
 
 
 def track_plan(robot: Robot, plan: PlanFile, setup: PlanningSetup, *,
