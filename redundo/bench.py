@@ -54,8 +54,6 @@ from . import __version__
 from .errors import InputError
 from .io.documents import read_document
 from .io.runlog import write_json_atomic
-from .law.controller import Controller
-from .law.kernel import step as compiled
 from .law.parameters import LawParameters, Target
 from .law.reference import RedundancyLaw
 from .model.biped import BipedParameters, write_biped
@@ -63,7 +61,9 @@ from .model.robot import URDF_DIR, Robot, load_robot
 from .model.state import compute_state, pinocchio_passes
 from .objective.objective import default_objective
 from .objective.support import Interval, Polygon, SupportRegion
-from .scenarios.step_prep import step_prep_problem
+
+# The compiled law (and with it numba) is imported where a measure runs: building
+# ``redundo``'s parser, which reads this module's options, loads neither.
 
 FORMAT = 2
 """The version of ``--json``'s document (2: one entry per robot under ``robots``)."""
@@ -90,6 +90,8 @@ def _stats(samples_ns: list[int]) -> dict[str, float]:
 
 def _problem(robot: Robot) -> tuple[np.ndarray, Target]:
     """step-prep's problem: from the stance, the CoM onto the feet left when the last lifts."""
+    from .scenarios.step_prep import step_prep_problem
+
     problem = step_prep_problem(robot)
     return problem.q0, problem.target
 
@@ -163,6 +165,8 @@ def floor_run(robot: Robot, recorded: list[dict[str, Any]]) -> Measure:
 def controller_run(robot: Robot, solver: str, steps: int, parameters: LawParameters | None = None) -> Measure:
     """redundo's on-line step, :class:`~redundo.law.controller.Controller`, along step-prep."""
     q0, target = _problem(robot)
+    from .law.controller import Controller
+
     controller = Controller(robot, default_objective(robot), parameters or LawParameters(), solver)
 
     def once() -> Series:
@@ -188,6 +192,9 @@ def breakdown_run(robot: Robot, steps: int) -> Measure:
     (kinematics, V, grad V, analysis, gain), the task step and box, and the whole step (the
     rest, Python, is the whole step minus the three)."""
     q0, target = _problem(robot)
+    from .law.controller import Controller
+    from .law.kernel import step as compiled
+
     controller = Controller(robot)
 
     def once() -> Series:

@@ -4,6 +4,7 @@ of the repository."""
 
 from __future__ import annotations
 
+import argparse
 import os
 import re
 import subprocess
@@ -148,3 +149,21 @@ def test_numba_is_loaded_only_when_the_compiled_law_is_used(module, loads):
     printed = subprocess.run([sys.executable, "-c", code], check=True, timeout=300, capture_output=True,
                              text=True).stdout.split()
     assert printed[-1] == str(loads), (module, printed)
+
+
+def test_the_command_line_is_built_without_numba():
+    """Building ``redundo``'s parser (every command, ``--help`` included, reads it) loads
+    neither the compiled law nor numba: ``redundo view``, ``redundo plan --help`` and the
+    like do not pay for them. The sweep's scenario choices, read from the command line's
+    table, are the scenarios it can run."""
+    code = ("import sys, redundo.cli as cli\ncli.build_parser()\nprint('numba' in sys.modules)\n")
+    printed = subprocess.run([sys.executable, "-c", code], check=True, timeout=300, capture_output=True,
+                             text=True).stdout.split()
+    assert printed[-1] == "False", printed
+    from redundo.cli import build_parser
+    from redundo.scenarios import SCENARIOS
+
+    commands = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    sweep = commands.choices["sweep"]
+    scenario = next(a for a in sweep._actions if a.dest == "scenario")
+    assert sorted(scenario.choices) == sorted(SCENARIOS)

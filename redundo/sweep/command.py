@@ -40,7 +40,7 @@ def _seconds(text: str) -> float:
 def add_sweep_command(commands: Any) -> argparse.ArgumentParser:
     """Add ``sweep`` to *commands* (an ``argparse`` subparsers object); returns its parser,
     whose ``handler`` default runs it (returning the exit status, 0 when the sweep was done)."""
-    from ..scenarios import SCENARIOS
+    from ..arguments import SCENARIO_COMMANDS
     from .grid import VARIANT_PARAMETERS
 
     parser = commands.add_parser(
@@ -56,7 +56,8 @@ def add_sweep_command(commands: Any) -> argparse.ArgumentParser:
                          "--x leg_mass_ratio --y link_length",
                          "redundo sweep walk --grid grid.toml --dask tcp://127.0.0.1:8786 --resume"]),
         formatter_class=HelpFormatter)
-    parser.add_argument("scenario", choices=sorted(SCENARIOS), help="scenario to run on every robot")
+    swept = sorted(name for name in SCENARIO_COMMANDS if name != "feet")  # redundo.scenarios.SCENARIOS
+    parser.add_argument("scenario", choices=swept, help="scenario to run on every robot")
     parser.add_argument("--grid", type=Path, required=True, help="grid file (TOML)")
     parser.add_argument("--out", type=Path, default=None,
                         help="table to write, .csv or .parquet (default: <grid stem>.csv here)")
