@@ -17,13 +17,16 @@ import math
 import numpy as np
 import pinocchio as pin
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
 
 from redundo.model.robot import Robot
 from redundo.model.stance import stance
 from redundo.model.terrain import Terrain
 from redundo.physics.contacts import contact_points, sole_corners
 from redundo.physics.direct import ContactLayout
-from redundo.physics.statics import Statics, StaticsParameters, StaticsResult
+from redundo.physics.statics import Statics, StaticsParameters, StaticsResult, generalized_gravity
 from redundo.scenarios import step_prep
 
 SLOPE = math.radians(15.0)
@@ -191,3 +194,83 @@ def test_unknown_contacts_are_refused_on_the_fast_path_too(biped):
 
     with pytest.raises(InputError, match="not feet of the spec"):
         Statics(biped).at(stance(biped), ("left", "nose"))
+
+
+# ---------------------------------------------------------------- the controller's kinematics
+@pytest.mark.parametrize("name", ["biped", "solo12"])
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_gravity_from_the_com_jacobian_is_pinocchio_s(request, name, data):
+    """g(q) = -M J_c(q)^T gravity (generalized_gravity) equals computeGeneralizedGravity (RNEA at
+    rest) at random configurations: the biped's planar composite base (x, z, pitch), Solo-12's
+    free flyer (a quaternion; the Jacobians' LOCAL angular rows, as g's); also a gravity that
+    is not vertical. Tolerance 1e-13 M g [N m]: the two sum the same terms in other orders
+    (2000 draws of each robot differ by at most 1.3e-15 M g), while a wrong sign, a missing
+    body or a velocity convention mixed up is of the order of M g times a lever arm."""
+    robot: Robot = request.getfixturevalue(name)
+    model = robot.model
+    pdata = model.createData()
+    v = data.draw(arrays(float, robot.nv, elements=st.floats(-3.0, 3.0)), label="v")
+    q = pin.integrate(model, pin.neutral(model), v)  # the base anywhere, turned; joints past their limits
+    gravity = data.draw(st.sampled_from([np.array([0.0, 0.0, -9.81]), np.array([1.2, -0.7, -9.7])]),
+                        label="gravity")
+    saved = model.gravity.copy()
+    try:
+        model.gravity = pin.Motion(gravity, np.zeros(3))
+        expected = pin.computeGeneralizedGravity(model, pdata, q).copy()
+        pin.computeJointJacobians(model, pdata, q)
+        jcom = pin.jacobianCenterOfMass(model, pdata, q, False).copy()
+    finally:
+        model.gravity = saved
+    mass = float(pin.computeTotalMass(model))
+    got = generalized_gravity(jcom, mass, gravity)
+    tol = 1e-13 * mass * float(np.linalg.norm(gravity))
+    assert float(np.max(np.abs(got - expected))) <= tol, (name, q.tolist(), got - expected)
+
+
+@pytest.mark.parametrize("name", ["biped", "solo12"])
+def test_the_statics_on_the_controller_s_kinematics_is_the_same(request, name):
+    """Statics.at with a controller readout's kinematics (no Pinocchio pass of its own) gives
+    the answers of its own passes, to rounding, along the controller's steps in double and
+    single support; kinematics of another configuration array or another model are ignored."""
+    from redundo.law.controller import Controller
+    from redundo.law.parameters import Target
+    from redundo.model.task import task_of
+    from redundo.objective.support import support_from_feet
+    from redundo.simulation.plant import copy_robot
+
+    robot: Robot = request.getfixturevalue(name)
+    names = robot.spec.foot_names
+    controller = Controller(robot)
+    q0 = stance(robot)
+    controller.reset(q0)
+    state = controller.state()
+    region = support_from_feet(robot.spec, state.feet_position, tuple(names),
+                               None if robot.planar else state.feet_rotation)
+    target = Target(task_of(robot.spec, state.feet_position), region)  # the feet stay, the CoM moves
+    own, given_ = Statics(robot), Statics(robot)
+    used = 0
+    for k in range(40):
+        readout = controller.readout(target)
+        step = controller.step(target)
+        assert readout.kinematics is not None and readout.kinematics.q is step.q
+        for contacts in (tuple(names), tuple(names[:1])):
+            a = own.at(step.q, contacts)
+            b = given_.at(step.q, contacts, readout.kinematics)
+            assert (a.equilibrium, a.status) == (b.equilibrium, b.status), (k, contacts)
+            tol = 1e-11 * own.weight()
+            for field in ("forces", "torques", "point_forces", "cop"):
+                assert getattr(b, field) == pytest.approx(getattr(a, field), abs=tol), (k, contacts, field)
+            assert b.points is not None and a.points is not None
+            assert b.points.jacobian == pytest.approx(a.points.jacobian, abs=1e-12)
+            used += 1
+    assert used == 80
+    # not this q's (a copy of it) or not this model's: ignored (the passes run again)
+    readout = controller.readout(target)
+    q = np.array(controller.q)
+    other = Statics(copy_robot(robot))
+    moved = readout.kinematics._replace(com_jacobian=np.zeros_like(readout.kinematics.com_jacobian))  # type: ignore[union-attr]
+    assert Statics(robot).at(q, tuple(names), moved).vertical_force == pytest.approx(own.weight(), rel=1e-9)
+    assert other.at(controller.q, tuple(names), moved).vertical_force == pytest.approx(own.weight(), rel=1e-9)
+    # and used when it is: the zeroed CoM Jacobian says "no gravity" (the robot weighs nothing)
+    assert Statics(robot).at(controller.q, tuple(names), moved).vertical_force == pytest.approx(0.0, abs=1e-9)

@@ -41,7 +41,7 @@ from numba import types as nb_types
 
 from ..errors import InputError
 from ..model.robot import Robot
-from ..model.state import KinematicState, compute_state, state_from_data
+from ..model.state import Kinematics, KinematicState, compute_state, state_from_data
 from ..objective.base import Constraint, penalty_kind
 from ..objective.chassis import ChassisHeight, ChassisTilt
 from ..objective.com import CenterOfMassInSupport, ChassisCenterOfMassInSupport
@@ -126,6 +126,10 @@ class Readout(NamedTuple):
     total: float
     clearance: float | None
     """the legs' smallest distance to the terrain [m] (with the terrain term only)."""
+    kinematics: Kinematics | None = None
+    """the feet's placements and Jacobians and the CoM Jacobian at q, for a reader of the same
+    configuration that would otherwise run Pinocchio again (the run's statics); None when the
+    configuration's kinematics are not all read (an evaluation that failed)."""
 
 
 def _frame_masks(model: pin.Model, joints: Sequence[int], nv: int) -> np.ndarray:
@@ -203,6 +207,9 @@ class _Slot:
         self.contact_map = np.zeros((nv, len(wrench_components(c.robot))))
         self.static_derivative = np.zeros((nv, nv))
         self.torque_on = np.zeros(1, dtype=np.bool_)
+        n_feet = len(c.robot.feet_frames)
+        self.feet_H, self.feet_jac = self.H[:n_feet], self.jac[:n_feet]
+        """the feet frames' rows of H and jac (their first rows), for :attr:`Readout.kinematics`."""
         self.resize(capacity, nv)
         self.q = np.zeros(nq)
         self.state: KinematicState | None = None
@@ -565,9 +572,12 @@ class Controller:
     def readout(self, target: Target) -> Readout:
         """What a run log records at the current q for *target* (see :class:`Readout`)."""
         slot = self._ready(target)
+        # not fresh: the kernel has read this configuration's Jacobians (slot.jac, slot.jcom)
+        kinematics = (None if slot.fresh
+                      else Kinematics(slot.q, self.robot.model, slot.feet_H, slot.feet_jac, slot.jcom))
         return Readout(slot.q, slot.com, slot.chassis_com if self._chassis_com else None, slot.tilt[:1 if
                        self.robot.planar else 2], float(slot.height[0]), slot.task, slot.terms, slot.total,
-                       float(slot.clearance[0]) if self._points else None)
+                       float(slot.clearance[0]) if self._points else None, kinematics)
 
     def feet_error(self, target: Target) -> float:
         """The largest per-foot position error at the current q for *target* [m]."""

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -21,7 +22,8 @@ import pinocchio as pin
 from .robot import Robot
 from .task import position_rows_per_foot, task_rows_per_foot
 
-__all__ = ["KinematicState", "compute_state", "state_from_data", "pinocchio_passes", "tilt_angles"]
+__all__ = ["KinematicState", "Kinematics", "compute_state", "state_from_data", "pinocchio_passes",
+           "tilt_angles"]
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
@@ -79,6 +81,24 @@ class KinematicState:
         pos = position_rows_per_foot(robot)
         err = (np.asarray(target) - self.task).reshape(len(robot.feet_frames), per_foot)[:, :pos]
         return float(np.max(np.linalg.norm(err, axis=1)))
+
+
+class Kinematics(NamedTuple):
+    """What the Pinocchio passes at one configuration gave, handed on so that another reader
+    of the same q (the statics of a run's step, :meth:`redundo.physics.statics.Statics.at`)
+    does not run them again. Views of their owner's buffers (the controller's slot of that
+    configuration): valid while *q* is the configuration they were computed at."""
+
+    q: np.ndarray
+    """the configuration (nq) they were computed at (its own array: identity says it is the same)."""
+    model: pin.Model
+    """the model they were computed on (its inertias as they were then)."""
+    feet_placement: np.ndarray
+    """(nfeet, 4, 4) world placements of the feet frames, homogeneous."""
+    feet_jacobian: np.ndarray
+    """(nfeet, 6, nv) the feet frames' LOCAL_WORLD_ALIGNED Jacobians, linear rows first."""
+    com_jacobian: np.ndarray
+    """(3, nv) the Jacobian of the CoM of all links (Pinocchio's ``jacobianCenterOfMass``)."""
 
 
 def tilt_angles(rotation: np.ndarray, planar: bool) -> np.ndarray:

@@ -68,19 +68,21 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from types import ModuleType
 
 import numpy as np
 import pinocchio as pin
 
 from ..errors import InputError
 from ..model.robot import Robot
+from ..model.state import Kinematics
 from ..model.terrain import Terrain
 from .contacts import ContactPoints, contact_points, sole_corners
 from .direct import EXACT, ContactLayout, DirectQP, cone_matrix, equality_optimum, pyramid
 from .efforts import effort_limits, joint_names
 
 __all__ = ["StaticsParameters", "StaticsResult", "Statics", "OBJECTIVES", "SOLVER_TOLERANCES",
-           "GRAVITY", "HORIZONTAL_WEIGHT"]
+           "GRAVITY", "HORIZONTAL_WEIGHT", "generalized_gravity"]
 
 GRAVITY = 9.81
 """[m/s^2] Pinocchio's default gravity's magnitude (the model's own gravity is used)."""
@@ -99,6 +101,21 @@ SOLVER_TOLERANCES: dict[str, dict[str, float]] = {
 their own defaults; every answer is checked here all the same)."""
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+def generalized_gravity(com_jacobian: np.ndarray, mass: float, gravity: np.ndarray) -> np.ndarray:
+    """Gravity's generalized force g(q) (nv,) from the Jacobian of the CoM of all links
+    (3, nv), the total *mass* [kg] and the gravity vector (3,) [m/s^2]: the potential energy
+    is U = -M gravity . c(q), so that
+
+    .. math::
+
+        g(q) = \\partial U / \\partial q = -M J_c(q)^T \\text{gravity}
+
+    in the velocity coordinates J_c is written in (Pinocchio's: a free flyer's LOCAL twist,
+    a composite base's own), which are those of ``computeGeneralizedGravity``'s answer
+    (tests/test_statics_fast.py holds the two equal over random configurations)."""
+    return com_jacobian.T @ (-mass * gravity)
 
 
 @dataclass(frozen=True)
@@ -194,6 +211,10 @@ class Statics:
         self._lever = mean_link_length(robot)
         self._data = robot.model.createData()
         self._gravity = float(np.linalg.norm(robot.model.gravity.linear))
+        self._gravity_vector = np.array(robot.model.gravity.linear, dtype=float)
+        """the model's gravity (nothing in redundo changes it, see :meth:`weight`)."""
+        self._kernel: ModuleType | None = None
+        """:mod:`redundo.law.kernel.statics`, imported at the first direct solve (it loads numba)."""
         self._tolerances = SOLVER_TOLERANCES.get(p.solver, {})
         self._corners = sole_corners(robot)
         self._direct = p.solver == "proxqp" and p.direct
@@ -211,10 +232,21 @@ class Statics:
                             for name, e in zip(self.joint_names, self.effort, strict=True)}}
 
     # ------------------------------------------------------------------ one configuration
-    def at(self, q: np.ndarray, contacts: Sequence[str]) -> StaticsResult:
-        """The least-effort static equilibrium at *q* on the feet *contacts* (spec names)."""
+    def at(self, q: np.ndarray, contacts: Sequence[str],
+           kinematics: Kinematics | None = None) -> StaticsResult:
+        """The least-effort static equilibrium at *q* on the feet *contacts* (spec names).
+
+        *kinematics*: the feet's placements and Jacobians and the CoM Jacobian at *q*, as a
+        controller's step read them (:attr:`redundo.law.controller.Readout.kinematics`); the
+        ProxSuite path (``direct``) then runs no Pinocchio pass of its own, gravity's
+        generalized force coming from the CoM Jacobian (:func:`generalized_gravity`). Used
+        only when they are of this very *q* (the same array) on this statics' model (the
+        same object), else ignored; the same answers to rounding (tests/test_statics_fast.py).
+        """
         if self._direct:
-            return self._at_direct(np.asarray(q, dtype=float), tuple(contacts))
+            if kinematics is not None and (kinematics.q is not q or kinematics.model is not self.robot.model):
+                kinematics = None
+            return self._at_direct(np.asarray(q, dtype=float), tuple(contacts), kinematics)
         robot, model, data = self.robot, self.robot.model, self._data
         q = np.asarray(q, dtype=float)
         pin.computeJointJacobians(model, data, q)
@@ -247,13 +279,19 @@ class Statics:
             self._layouts[contacts] = layout
         return layout
 
-    def _at_direct(self, q: np.ndarray, contacts: tuple[str, ...]) -> StaticsResult:
+    def _at_direct(self, q: np.ndarray, contacts: tuple[str, ...],
+                   kinematics: Kinematics | None = None) -> StaticsResult:
         """:meth:`at` through ProxSuite's dense API (:mod:`redundo.physics.direct`), the arithmetic
         around it compiled (:mod:`redundo.law.kernel.statics`)."""
         robot, model, data = self.robot, self.robot.model, self._data
         layout = self._layout(contacts)
-        gravity = pin.computeGeneralizedGravity(model, data, q).copy()
-        weight = self.weight()
+        if kinematics is None:
+            gravity = pin.computeGeneralizedGravity(model, data, q).copy()
+            weight = self.weight()
+        else:
+            mass = float(pin.computeTotalMass(model))
+            gravity = generalized_gravity(kinematics.com_jacobian, mass, self._gravity_vector)
+            weight = mass * self._gravity
         key = (q.tobytes(), gravity.tobytes(), weight)
         last = layout.last
         if last is not None and last[:3] == key:  # the same QP: the same answer (module doc)
@@ -265,20 +303,23 @@ class Statics:
                                        layout.points(np.zeros((0, 3)), None, np.zeros((0, 6, nv)))))
             layout.last = (*key, empty)
             return empty
-        pin.computeJointJacobians(model, data, q)
-        pin.updateFramePlacements(model, data)
-        oMf = data.oMf
-        frames = layout.frames
-        placement = np.array([oMf[f].homogeneous for f in frames])
-        jacobian = np.array([pin.getFrameJacobian(model, data, f, _LWA) for f in frames])
+        if kinematics is None:
+            pin.computeJointJacobians(model, data, q)
+            pin.updateFramePlacements(model, data)
+            oMf = data.oMf
+            frames = layout.frames
+            placement = np.array([oMf[f].homogeneous for f in frames])
+            jacobian = np.array([pin.getFrameJacobian(model, data, f, _LWA) for f in frames])
+        else:  # the contact feet's rows, copied (C-contiguous, as the compiled code takes them)
+            placement = kinematics.feet_placement[layout.feet]
+            jacobian = kinematics.feet_jacobian[layout.feet]
         b = gravity[:nb] / weight
         result: StaticsResult | None = None
         if self.parameters.objective == "force":
             if layout.P is None or layout.diagonal is None:
                 layout.diagonal = _force_diagonal(d, n)
                 layout.P = np.diag(layout.diagonal)
-            from ..law.kernel import statics as compiled
-
+            compiled = self._compiled()
             (position, tangent, Jc, taken, torques, world, forces, ratio, worst, use, cop,
              tz) = compiled.least_force_statics(
                 gravity, weight, nb, placement, jacobian, layout.slot, layout.local, layout.normal,
@@ -316,6 +357,15 @@ class Statics:
         result = _frozen(result)
         layout.last = (*key, result)
         return result
+
+    def _compiled(self) -> ModuleType:
+        """:mod:`redundo.law.kernel.statics` (imported once: an import statement costs a few
+        microseconds at every call)."""
+        if self._kernel is None:
+            from ..law.kernel import statics
+
+            self._kernel = statics
+        return self._kernel
 
     def _layout_cones(self, layout: ContactLayout, points: ContactPoints) -> np.ndarray:
         """The cones' G of *layout*'s points, made again only when their tangents change."""
@@ -406,8 +456,7 @@ class Statics:
         weight = self.weight() if weight is None else weight
         Jc = points.jacobian.reshape(n * d, robot.nv)
         if layout is not None:
-            from ..law.kernel import statics as compiled
-
+            compiled = self._compiled()
             torques, world, forces, ratio, worst, use, cop, tz = compiled.equilibrium(
                 gravity, nb, Jc, np.ascontiguousarray(f, dtype=float).reshape(-1), layout.rows_index,
                 layout.point_foot, layout.contact_feet, len(robot.feet_frames), layout.normal, self.friction,

@@ -23,6 +23,7 @@ import pinocchio as pin
 from ..law.controller import ControlStep, Readout
 from ..law.parameters import Target
 from ..model.robot import Robot
+from ..model.state import Kinematics
 from ..model.terrain import Terrain
 from ..objective.support import Interval, Polygon, support_from_feet
 from ..physics.estimator import Measurement, PayloadEstimator
@@ -58,9 +59,11 @@ class Plant:
         """The true CoM at *q* [m]."""
         return np.array(pin.centerOfMass(self.robot.model, self._data, np.asarray(q, dtype=float)))
 
-    def at(self, q: np.ndarray, contacts: Sequence[str]) -> StaticsResult:
-        """The static equilibrium at *q* on *contacts*."""
-        return self.statics.at(q, contacts)
+    def at(self, q: np.ndarray, contacts: Sequence[str],
+           kinematics: Kinematics | None = None) -> StaticsResult:
+        """The static equilibrium at *q* on *contacts* (*kinematics*: those of *q* a controller
+        read, used when they are of this plant's model: :meth:`redundo.physics.statics.Statics.at`)."""
+        return self.statics.at(q, contacts, kinematics)
 
     def measure(self, q: np.ndarray, contacts: Sequence[str]) -> tuple[Measurement, StaticsResult]:
         """What the feet's force sensors read at *q* on *contacts*: the total vertical force and

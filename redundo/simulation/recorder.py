@@ -226,19 +226,21 @@ class Recorder:
         if self.massless:
             d["model_margin"].append(margins.get("model_margin", np.nan))
         if self.plant is not None:
-            self._statics(k, sample, step, margins, believed)
+            self._statics(k, sample, step, before, margins, believed)
         if self.entries is not None:
             entry = self._columns(last=True).rows([0])[0]
             self.entries.append(entry)
             if self.timed:
                 self._entry_rows.append(entry)
 
-    def _statics(self, k: int, sample: Sample, step: ControlStep, margins: dict[str, float],
+    def _statics(self, k: int, sample: Sample, step: ControlStep, before: Readout, margins: dict[str, float],
                  believed: np.ndarray | None) -> None:
-        """The static equilibrium at the step's configuration on the sample's contacts."""
+        """The static equilibrium at the step's configuration on the sample's contacts (from the
+        kinematics the controller read there, when the readout has them and they are still of
+        that configuration: the statics checks)."""
         assert self.plant is not None
         d = self._data
-        result = self.plant.at(step.q, sample.contacts)
+        result = self.plant.at(step.q, sample.contacts, before.kinematics)
         self._statics_checked += 1
         if not result.equilibrium:
             self._no_equilibrium += 1
@@ -357,7 +359,8 @@ def _first_not_finite(before: Readout, step: ControlStep, margins: dict[str, flo
 
 
 def _copy(readout: Readout) -> Readout:
-    """A readout that no later step overwrites."""
+    """A readout that no later step overwrites (without its kinematics, views of buffers a later
+    step reuses: the statics of a step kept for later runs its own Pinocchio passes)."""
     return Readout(readout.q, np.array(readout.com), None if readout.chassis_com is None
                    else np.array(readout.chassis_com), np.array(readout.tilt), readout.height,
                    np.array(readout.task), np.array(readout.terms), readout.total, readout.clearance)
