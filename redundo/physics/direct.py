@@ -59,6 +59,7 @@ EXACT = 1e-10
 answer (see :func:`equality_optimum`): ten times below the QP's own eps_abs."""
 
 _SOLVED = proxsuite.proxqp.QPSolverOutput.PROXQP_SOLVED
+_SOLVED_NAME = str(getattr(_SOLVED, "name", _SOLVED)).rsplit(".", 1)[-1]
 
 
 def pyramid(dim: int, friction: float, faces: int) -> tuple[np.ndarray, float]:
@@ -115,6 +116,14 @@ class ContactLayout:
         self.directions = directions
         self.rows_index = np.array(rows, dtype=np.int64)
         """*rows* as an array (for the compiled code)."""
+        nv, nb = robot.nv, robot.base_nv
+        self.shapes = ((n, 3), (n, d - 1, d), (n * d, nv), (nv - nb,), (n, 3), (len(robot.feet_frames), 3),
+                       (3,))
+        """the shapes of the compiled statics' output blocks
+        (:data:`redundo.law.kernel.statics.BLOCKS`: positions, tangents, Jacobians of the points,
+        torques, the points' world forces, the feet's forces, CoP)."""
+        self.offsets = np.cumsum([0, *(math.prod(shape) for shape in self.shapes)]).astype(np.int64)
+        """the blocks' bounds in the flat buffer."""
         self.P: np.ndarray | None = None
         """the least-force objective's P (None until used)."""
         self.diagonal: np.ndarray | None = None
@@ -124,6 +133,17 @@ class ContactLayout:
         self.qp: DirectQP | None = None
         self.last: tuple[bytes, bytes, float, Any] | None = None
         """(q bytes, g bytes, M g, result) of the last solve (see the module doc)."""
+
+    def buffer(self) -> np.ndarray:
+        """A new flat buffer for the compiled statics' outputs (:attr:`shapes`)."""
+        return np.empty(int(self.offsets[-1]))
+
+    def blocks(self, out: np.ndarray) -> list[np.ndarray]:
+        """The blocks of the flat buffer *out*, read-only (*out* is made so first: one flag
+        for all the arrays of a result that may be handed out again)."""
+        out.flags.writeable = False
+        o = self.offsets.tolist()
+        return [out[o[k]:o[k + 1]].reshape(shape) for k, shape in enumerate(self.shapes)]
 
     def points(self, feet_position: np.ndarray, feet_rotation: np.ndarray | None,
                feet_jacobian: np.ndarray) -> ContactPoints:
@@ -187,13 +207,13 @@ class DirectQP:
             qp.update(g=c, A=A, b=b, update_preconditioner=False, **changed)
         self._P, self._G = P, G
         qp.solve()
-        status = qp.results.info.status
-        name = str(getattr(status, "name", status)).rsplit(".", 1)[-1]
-        x = np.array(qp.results.x)
-        if status != _SOLVED or not np.all(np.isfinite(x)):
+        results = qp.results
+        status = results.info.status
+        x = np.array(results.x)
+        if status != _SOLVED or not all(map(math.isfinite, x.tolist())):  # a few numbers: plain floats
             self.reset()
-            return None, name
-        return x, name
+            return None, str(getattr(status, "name", status)).rsplit(".", 1)[-1]
+        return x, _SOLVED_NAME
 
 
 def equality_optimum(P: np.ndarray, c: np.ndarray, A: np.ndarray, b: np.ndarray,

@@ -319,20 +319,22 @@ class Statics:
             if layout.P is None or layout.diagonal is None:
                 layout.diagonal = _force_diagonal(d, n)
                 layout.P = np.diag(layout.diagonal)
-            compiled = self._compiled()
-            (position, tangent, Jc, taken, torques, world, forces, ratio, worst, use, cop,
-             tz) = compiled.least_force_statics(
+            out = layout.buffer()
+            taken, ratio, worst, use, tz = self._compiled().least_force_statics(
                 gravity, weight, nb, placement, jacobian, layout.slot, layout.local, layout.normal,
                 layout.normals, layout.rows_index, layout.planar, layout.diagonal, layout.directions,
-                layout.mu_face, EXACT, layout.point_foot, layout.contact_feet, len(robot.feet_frames),
-                self.friction, self._inverse_effort, self._any_effort)
+                layout.mu_face, EXACT, layout.point_foot, layout.contact_feet, self.friction,
+                self._inverse_effort, self._any_effort, out, layout.offsets)
+            position, tangent, Jc, torques, world, forces, cop = layout.blocks(out)  # read-only
             points = ContactPoints(layout.point_foot, position, layout.normals, tangent, Jc.reshape(n, d, nv))
-            P, c = layout.P, np.zeros(n * d)
-            if taken:  # no cone active: the QP's answer (redundo.physics.direct)
+            if taken:  # no cone active: the QP's answer (redundo.physics.direct); its arrays read-only
                 self.unconstrained += 1
                 result = StaticsResult(True, "solved", contacts, forces, torques, ratio,
                                        self.joint_names[worst] if worst >= 0 else None, use, cop, tz, world,
                                        points)
+                layout.last = (*key, result)
+                return result
+            P, c = layout.P, np.zeros(n * d)
         else:
             points = layout.points_at(placement, jacobian)
             Jc = points.jacobian.reshape(n * d, nv)
@@ -412,8 +414,8 @@ class Statics:
         if not found or x is None or not all(map(math.isfinite, x.tolist())):
             return self._none(contacts, f"the force QP has no solution ({self.parameters.solver}: {status})",
                               points)
-        residual = float(np.max(np.abs(A @ x - b))) if len(b) else 0.0
-        violation = float(np.max(G @ x, initial=0.0))  # h = 0
+        residual = float(abs(A @ x - b).max()) if len(b) else 0.0
+        violation = float((G @ x).max(initial=0.0))  # h = 0
         if residual > self.parameters.check or violation > self.parameters.check:
             return self._none(contacts, f"the force QP's answer fails the check ({self.parameters.solver}: "
                               f"{status}; equilibrium residual {residual:.2e}, cone violation "
@@ -452,15 +454,16 @@ class Statics:
         (:func:`redundo.law.kernel.statics.equilibrium`), else in NumPy: the reference the
         tests hold it to (the qpsolvers path)."""
         robot = self.robot
-        nb, n, d = robot.base_nv, len(points), points.dim
+        nb, n, d, nv, nfeet = robot.base_nv, len(points), points.dim, robot.nv, len(robot.feet_frames)
         weight = self.weight() if weight is None else weight
-        Jc = points.jacobian.reshape(n * d, robot.nv)
+        Jc = points.jacobian.reshape(n * d, nv)
         if layout is not None:
-            compiled = self._compiled()
-            torques, world, forces, ratio, worst, use, cop, tz = compiled.equilibrium(
+            torques, world = np.empty(nv - nb), np.empty((n, 3))
+            forces, cop = np.empty((nfeet, 3)), np.empty(3)
+            ratio, worst, use, tz = self._compiled().equilibrium(
                 gravity, nb, Jc, np.ascontiguousarray(f, dtype=float).reshape(-1), layout.rows_index,
-                layout.point_foot, layout.contact_feet, len(robot.feet_frames), layout.normal, self.friction,
-                self._inverse_effort, self._any_effort, points.position, weight)
+                layout.point_foot, layout.contact_feet, layout.normal, self.friction, self._inverse_effort,
+                self._any_effort, points.position, weight, torques, world, forces, cop)
             return StaticsResult(True, "solved", contacts, forces, torques, ratio,
                                  self.joint_names[worst] if worst >= 0 else None, use, cop, tz, world, points)
         f = f.reshape(n, d)

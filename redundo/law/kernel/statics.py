@@ -16,6 +16,12 @@ functions:
 - :func:`equilibrium`: the torques, the feet's total forces, the torque ratio, the friction
   use and the CoP of given point forces (:meth:`~redundo.physics.statics.Statics._result`).
 
+:func:`least_force_statics` runs the three for the least-force objective in one call. Its
+arrays go into one flat buffer the caller makes (:data:`BLOCKS`,
+:meth:`redundo.physics.direct.ContactLayout.buffer`) and hands out read-only: numba's boxing
+of seven new arrays on return cost more than all the arithmetic (about 4 us an array here,
+the arithmetic 7 us).
+
 tests/test_statics_fast.py holds the statics that use them equal to the qpsolvers path, which
 keeps the NumPy code (:func:`redundo.physics.contacts.contact_points` and
 ``Statics._result`` without a layout).
@@ -28,7 +34,13 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["contact_points", "least_force", "equilibrium", "least_force_statics"]
+__all__ = ["contact_points", "contact_points_into", "least_force", "equilibrium", "least_force_statics",
+           "BLOCKS"]
+
+BLOCKS = ("position", "tangent", "jacobian", "torques", "world", "forces", "cop")
+"""The blocks of :func:`least_force_statics`' flat output buffer, in order: the points'
+positions (n, 3), tangents (n, dim - 1, dim), Jacobians (n dim, nv), then the torques
+(nv - nb,), the points' world forces (n, 3), the feet's forces (nfeet, 3), the CoP (3,)."""
 
 
 @njit(cache=True)
@@ -38,6 +50,21 @@ def contact_points(placement, jacobian, slot, local, normal, rows, planar):  # t
     (n,) in those feet, its offsets *local* (n, 2) along the sole's two ground tangents, the
     ground's unit *normal* (3,), the force coordinates' world *rows* (dim,). Returns the
     points' positions (n, 3), tangents (n, dim - 1, dim) and Jacobians (n dim, nv)."""
+    nv = jacobian.shape[2]
+    n, d = slot.shape[0], rows.shape[0]
+    points = np.empty((n, 3))
+    tangent = np.empty((n, d - 1, d))
+    point_jacobian = np.empty((n * d, nv))
+    contact_points_into(placement, jacobian, slot, local, normal, rows, planar, points, tangent,
+                        point_jacobian)
+    return points, tangent, point_jacobian
+
+
+@njit(cache=True)
+def contact_points_into(placement, jacobian, slot, local, normal, rows, planar, points, tangent,  # type: ignore[no-untyped-def]
+                        point_jacobian):
+    """:func:`contact_points` written into *points* (n, 3), *tangent* (n, dim - 1, dim) and
+    *point_jacobian* (n dim, nv)."""
     nc, nv = jacobian.shape[0], jacobian.shape[2]
     n, d = slot.shape[0], rows.shape[0]
     nx, ny, nz = normal[0], normal[1], normal[2]
@@ -59,9 +86,6 @@ def contact_points(placement, jacobian, slot, local, normal, rows, planar):  # t
         t2[c, 0] = ny * hz - nz * hy  # n x t1
         t2[c, 1] = nz * hx - nx * hz
         t2[c, 2] = nx * hy - ny * hx
-    points = np.empty((n, 3))
-    tangent = np.empty((n, d - 1, d))
-    point_jacobian = np.empty((n * d, nv))
     moved = np.empty(3)
     for p in range(n):
         c = slot[p]
@@ -83,7 +107,6 @@ def contact_points(placement, jacobian, slot, local, normal, rows, planar):  # t
             moved[2] = jacobian[c, 2, j] - (rx * wy - ry * wx)
             for i in range(d):
                 point_jacobian[p * d + i, j] = moved[rows[i]]
-    return points, tangent, point_jacobian
 
 
 @njit(cache=True)
@@ -159,23 +182,24 @@ def least_force(point_jacobian, nb, b, diagonal, normal, tangent, directions, mu
 
 
 @njit(cache=True)
-def equilibrium(gravity, nb, point_jacobian, f, rows, point_foot, contact_feet, nfeet, normal,  # type: ignore[no-untyped-def]
-                friction, inverse_effort, any_effort, position, weight):
-    """What the point forces *f* (n dim,) [N] give: (torques tau = g_a - (J_c^T f)_a, the
-    points' world forces (n, 3), the feet's total forces (nfeet, 3), the largest
-    |tau_j| / e_j and its joint (-1: no limit known), the friction use of the most used
-    *contact_feet*' sole, the CoP (3,), the sum of the forces' z). *normal* (3,) is the
-    ground's, *position* (n, 3) the points', *point_foot* (n,) their feet."""
+def equilibrium(gravity, nb, point_jacobian, f, rows, point_foot, contact_feet, normal,  # type: ignore[no-untyped-def]
+                friction, inverse_effort, any_effort, position, weight, torques, world, forces, cop):
+    """What the point forces *f* (n dim,) [N] give, written into *torques* (nv - nb,): tau =
+    g_a - (J_c^T f)_a, *world* (n, 3): the points' world forces, *forces* (nfeet, 3): the
+    feet's total forces, *cop* (3,): the CoP; returns (the largest |tau_j| / e_j and its joint
+    (-1: no limit known), the friction use of the most used *contact_feet*' sole, the sum of
+    the forces' z). *normal* (3,) is the ground's, *position* (n, 3) the points',
+    *point_foot* (n,) their feet. (The arrays are the caller's, one buffer it hands out
+    read-only afterwards: returning seven new arrays cost more than the arithmetic.)"""
     n, d = point_foot.shape[0], rows.shape[0]
     nv = point_jacobian.shape[1]
-    torques = np.empty(nv - nb)
     for a in range(nv - nb):
         acc = gravity[nb + a]
         for r in range(n * d):
             acc -= f[r] * point_jacobian[r, nb + a]
         torques[a] = acc
-    world = np.zeros((n, 3))
-    forces = np.zeros((nfeet, 3))
+    world[:] = 0.0
+    forces[:] = 0.0
     for p in range(n):
         for i in range(d):
             world[p, rows[i]] = f[p * d + i]
@@ -210,39 +234,51 @@ def equilibrium(gravity, nb, point_jacobian, f, rows, point_foot, contact_feet, 
         h += position[p, 2]
         mean_y += position[p, 1]
     h /= n
-    cop = np.zeros(3)
+    cop[:] = 0.0
     tz = total[2]
     if tz > 0:
         moment_x, moment_y = moments[1, 2] - moments[2, 1], moments[2, 0] - moments[0, 2]
         cop[0] = (h * total[0] - moment_y) / tz
         cop[1] = mean_y / n if d == 2 else (moment_x + h * total[1]) / tz
         cop[2] = h
-    return torques, world, forces, ratio, worst, use, cop, tz
+    return ratio, worst, use, tz
+
+
+@njit(cache=True)
+def _block(out, offsets, k):  # type: ignore[no-untyped-def]
+    """The k-th block of the flat buffer *out* (its start and end in *offsets*)."""
+    return out[offsets[k]:offsets[k + 1]]
 
 
 @njit(cache=True)
 def least_force_statics(gravity, weight, nb, placement, jacobian, slot, local, normal, normals, rows, planar,  # type: ignore[no-untyped-def]
-                        diagonal, directions, mu_face, exact, point_foot, contact_feet, nfeet, friction,
-                        inverse_effort, any_effort):
+                        diagonal, directions, mu_face, exact, point_foot, contact_feet, friction,
+                        inverse_effort, any_effort, out, offsets):
     """One call for the least-force objective: :func:`contact_points`, then :func:`least_force`
     of b = g_b / (M g) (*normals*: (n, dim) the ground's normal in force coordinates), then,
     when that optimum is the QP's answer (its residual <= *exact*, inside every cone),
-    :func:`equilibrium` of its forces. Returns (the points, their tangents, their Jacobians,
-    whether the optimum was taken, then equilibrium's eight results: empty or zero when it was
-    not)."""
-    points, tangent, point_jacobian = contact_points(placement, jacobian, slot, local, normal, rows, planar)
-    n = slot.shape[0]
+    :func:`equilibrium` of its forces. Writes into the blocks of the flat buffer *out*
+    (*offsets*: their bounds, :data:`BLOCKS`) the points, their tangents, their Jacobians and,
+    when the optimum is taken, equilibrium's torques, world forces, feet's forces and CoP;
+    returns (whether the optimum was taken, equilibrium's ratio, worst, use and tz: zero
+    when it was not)."""
+    n, d, nv = slot.shape[0], rows.shape[0], jacobian.shape[2]
+    points = _block(out, offsets, 0).reshape((n, 3))
+    tangent = _block(out, offsets, 1).reshape((n, d - 1, d))
+    point_jacobian = _block(out, offsets, 2).reshape((n * d, nv))
+    contact_points_into(placement, jacobian, slot, local, normal, rows, planar, points, tangent,
+                        point_jacobian)
     b = np.empty(nb)
     for i in range(nb):
         b[i] = gravity[i] / weight
     x, regular, residual, excess = least_force(point_jacobian, nb, b, diagonal, normals, tangent, directions,
                                                mu_face)
     if not (regular and residual <= exact and excess <= 0.0):  # residual NaN: not taken
-        return (points, tangent, point_jacobian, False, np.zeros(0), np.zeros((n, 3)), np.zeros((nfeet, 3)),
-                0.0, -1, 0.0, np.zeros(3), 0.0)
+        return False, 0.0, -1, 0.0, 0.0
     for r in range(x.shape[0]):
         x[r] *= weight
-    torques, world, forces, ratio, worst, use, cop, tz = equilibrium(
-        gravity, nb, point_jacobian, x, rows, point_foot, contact_feet, nfeet, normal, friction,
-        inverse_effort, any_effort, points, weight)
-    return points, tangent, point_jacobian, True, torques, world, forces, ratio, worst, use, cop, tz
+    ratio, worst, use, tz = equilibrium(
+        gravity, nb, point_jacobian, x, rows, point_foot, contact_feet, normal, friction, inverse_effort,
+        any_effort, points, weight, _block(out, offsets, 3), _block(out, offsets, 4).reshape((n, 3)),
+        _block(out, offsets, 5).reshape(((offsets[6] - offsets[5]) // 3, 3)), _block(out, offsets, 6))
+    return True, ratio, worst, use, tz
