@@ -95,7 +95,10 @@ class Recorder:
             keys += ["equilibrium", "torque_ratio", "torques", "contact_forces", "friction_use"]
             if plant.separate:
                 keys += ["com_estimate", "estimate_margin", "com_estimate_error"]
-        self._data: dict[str, list[Any]] = {key: [] for key in keys}
+        self._keys = tuple(keys)
+        self._rows: list[list[Any]] = []
+        """each kept step's values in the order of the keys (one list a step: appending each
+        value to its key's list cost a dictionary look-up and a call a key)."""
         self.steps_run = 0
         self.extremes: dict[str, dict[str, Any]] = {}
         """over every step run, kept or not: the lowest of each margin and the clearance, the
@@ -197,36 +200,22 @@ class Recorder:
 
     def _append(self, k: int, sample: Sample, target: Target, before: Readout, step: ControlStep,
                 margins: dict[str, float], believed: np.ndarray | None = None) -> None:
-        d = self._data
-        support = target.support
         if self.timed:
             self._row_sample.append((sample.i, sample.phase == "final"))
-        d["k"].append(k)
-        d["i"].append(sample.i)
-        d["t"].append(sample.t)
-        d["phase"].append(sample.phase)
-        d["q"].append(step.q)  # read-only arrays: kept as they are
-        d["feet_target"].append(target.task)
-        d["feet_error"].append(step.feet_error)
-        d["com"].append(np.array(before.com))
-        d["support"].append(support)
-        d["com_margin"].append(margins["com_margin"])
-        d["tilt"].append(np.array(before.tilt))
-        d["height"].append(before.height)
-        d["penalty"].append((before.total, *before.terms[:len(self.terms)].tolist()))
-        d["null_gradient"].append(step.null_gradient)
-        d["zeta"].append(step.zeta)
-        d["backtracks"].append(step.backtracks)
-        d["status"].append(step.status.value)
+        # in the order of the keys (__init__); q and the feet target are read-only arrays: kept
+        # as they are
+        row = [k, sample.i, sample.t, sample.phase, step.q, target.task, step.feet_error,
+               np.array(before.com), target.support, margins["com_margin"], np.array(before.tilt),
+               before.height, (before.total, *before.terms[:len(self.terms)].tolist()), step.null_gradient,
+               step.zeta, step.backtracks, step.status.value]
         if self.gait:
-            d["contacts"].append(sample.contacts)
-            d["support_margin"].append(margins["support_margin"])
-            d["terrain_clearance"].append(margins.get("terrain_clearance", np.nan))
-            d["feet_error_next"].append(margins["feet_error_next"])
+            row += (sample.contacts, margins["support_margin"], margins.get("terrain_clearance", np.nan),
+                    margins["feet_error_next"])
         if self.massless:
-            d["model_margin"].append(margins.get("model_margin", np.nan))
+            row.append(margins.get("model_margin", np.nan))
         if self.plant is not None:
-            self._statics(k, sample, step, before, margins, believed)
+            self._statics(k, sample, step, before, margins, believed, row)
+        self._rows.append(row)
         if self.entries is not None:
             entry = self._columns(last=True).rows([0])[0]
             self.entries.append(entry)
@@ -234,27 +223,21 @@ class Recorder:
                 self._entry_rows.append(entry)
 
     def _statics(self, k: int, sample: Sample, step: ControlStep, before: Readout, margins: dict[str, float],
-                 believed: np.ndarray | None) -> None:
+                 believed: np.ndarray | None, row: list[Any]) -> None:
         """The static equilibrium at the step's configuration on the sample's contacts (from the
         kinematics the controller read there, when the readout has them and they are still of
-        that configuration: the statics checks)."""
+        that configuration: the statics checks), its keys appended to *row*."""
         assert self.plant is not None
-        d = self._data
         result = self.plant.at(step.q, sample.contacts, before.kinematics)
         self._statics_checked += 1
         if not result.equilibrium:
             self._no_equilibrium += 1
             if self._first_without is None:
                 self._first_without = {"k": k, "i": sample.i, "phase": sample.phase, "reason": result.status}
-        d["equilibrium"].append(int(result.equilibrium))
-        d["torque_ratio"].append(result.torque_ratio)
-        d["torques"].append(result.torques)
-        d["contact_forces"].append(result.forces.reshape(-1))
-        d["friction_use"].append(result.friction_use)
+        row += (int(result.equilibrium), result.torque_ratio, result.torques, result.forces.reshape(-1),
+                result.friction_use)
         if self.plant.separate:
-            d["com_estimate"].append(believed)
-            d["estimate_margin"].append(margins["estimate_margin"])
-            d["com_estimate_error"].append(margins["com_estimate_error"])
+            row += (believed, margins["estimate_margin"], margins["com_estimate_error"])
         if result.equilibrium:
             self._extreme("torque_ratio", result.torque_ratio, k, sample, largest=True)
             self._extreme("friction_use", result.friction_use, k, sample, largest=True)
@@ -269,15 +252,15 @@ class Recorder:
     def _columns(self, last: bool = False) -> Columns:
         """The steps recorded as columns (*last*: the last step alone, as a one-row table)."""
         data: dict[str, Any] = {}
-        for key, values in self._data.items():
-            if last:
-                values = values[-1:]
+        rows = self._rows[-1:] if last else self._rows
+        columns = zip(*rows, strict=True) if rows else ([] for _ in self._keys)
+        for key, values in zip(self._keys, columns, strict=True):
             if key in ("phase", "status", "support", "contacts"):
-                data[key] = values
+                data[key] = list(values)
             else:
                 data[key] = np.array(values, dtype=float if key not in ("k", "i", "backtracks", "equilibrium")
                                      else np.int64)
-        return Columns(1 if last else len(self._data["k"]), data, self.terms)
+        return Columns(len(rows), data, self.terms)
 
     def log(self, header: dict[str, Any]) -> RunLog:
         """The run log of the steps recorded, with *header* (``steps_run`` and ``every`` set)."""
