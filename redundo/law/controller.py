@@ -260,9 +260,6 @@ class Controller:
         if m > nv:
             raise InputError(f"the feet task has {m} rows for nv = {nv}: no redundancy left")
         self.weights = p.weight_vector(nv)
-        self._foot_starts = range(0, m, m // len(robot.feet_frames))
-        """each foot's first row in the feet task (its position rows first: x, z or x, y, z)."""
-        self._position_rows = 2 if robot.planar else 3
         self.terms: tuple[str, ...] = self.objective.terms
         """the objective's terms, in the order of :attr:`Readout.terms`."""
         self._data = robot.model.createData()
@@ -583,22 +580,9 @@ class Controller:
                        float(slot.clearance[0]) if self._points else None, kinematics)
 
     def feet_error(self, target: Target) -> float:
-        """The largest per-foot position error at the current q for *target* [m]: the kernel's
-        :func:`~redundo.law.kernel.step.feet_error` (the same products in the same order) in
-        plain floats, since numba's dispatch on the slot's record costs more than they do
-        (about 6 us a call); the kernel's own answer when a value is not finite."""
+        """The largest per-foot position error at the current q for *target* [m]."""
         slot = self._ready(target)
-        error = (target.task - slot.task).tolist()
-        rows = self._position_rows
-        worst = 0.0
-        for start in self._foot_starts:
-            acc = 0.0
-            for x in error[start:start + rows]:
-                acc += x * x
-            worst = max(worst, acc)
-        if not math.isfinite(worst):
-            return float(compiled.feet_error(slot.record, target.task))
-        return math.sqrt(worst)
+        return float(compiled.feet_error(slot.record, target.task))
 
     def state(self) -> KinematicState:
         """The full :class:`~redundo.model.state.KinematicState` at the current q (for logs and
