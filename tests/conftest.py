@@ -3,12 +3,20 @@
 from __future__ import annotations
 
 import os
+import sys
 
-import pytest
-from hypothesis import settings
+# Before anything heavy is imported: cache bytecode even where PYTHONDONTWRITEBYTECODE is set
+# (as on some CI machines and this project's). Without it every run and every xdist worker
+# compiled redundo's and the tests' sources again and pytest rewrote the asserts of the test
+# files and of hypothesis (whose whole package it rewrites as a plugin's): two thirds of the
+# collection's time; the subprocesses the tests start read the cached bytecode too.
+sys.dont_write_bytecode = False
 
-from redundo.model.biped import BipedParameters, write_biped
-from redundo.model.robot import URDF_DIR, Robot, load_robot
+import pytest  # noqa: E402
+from hypothesis import settings  # noqa: E402
+
+from redundo.model.biped import BipedParameters, write_biped  # noqa: E402
+from redundo.model.robot import URDF_DIR, Robot, load_robot  # noqa: E402
 
 # On CI the property tests draw the same examples every run (a failure there is then
 # reproducible, not a roll of the dice); elsewhere they explore new ones each time.
@@ -40,3 +48,12 @@ def solo12() -> Robot:
 def talos() -> Robot:
     """TALOS's legs from example-robot-data (upper body locked), on a free-flyer base."""
     return load_robot(spec=URDF_DIR / "talos_legs.toml")
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_cmdline_main(config: pytest.Config) -> None:
+    """With pytest-xdist's ``-n N`` and no ``--dist``: each test file whole on one worker
+    (``loadfile``), not its tests spread one by one (``load``), so that a file's module-scoped
+    scenario runs are made once and its tests keep their order."""
+    if getattr(config.option, "numprocesses", None) and getattr(config.option, "dist", None) == "no":
+        config.option.dist = "loadfile"

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import os
 import re
+import shutil
 import subprocess
 import sys
 import tomllib
@@ -97,8 +98,14 @@ def test_wheel_installed_in_a_fresh_venv_runs_from_anywhere(tmp_path):
                                      f"{done.stdout[-3000:]}\n{done.stderr[-3000:]}"
         return done.stdout
 
+    # Built from a copy of the sources: pip builds in the tree it is given (its build/ and
+    # redundo.egg-info), which in the repository is shared with the tests running beside it.
+    source = tmp_path / "source"
+    shutil.copytree(ROOT, source, ignore=shutil.ignore_patterns(
+        ".git", ".venv", "build", "dist", "out", "*.egg-info", "__pycache__", ".*_cache", ".hypothesis",
+        ".bench"))
     wheels = tmp_path / "wheels"
-    run(sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "--wheel-dir", wheels, ROOT)
+    run(sys.executable, "-m", "pip", "wheel", "--quiet", "--no-deps", "--wheel-dir", wheels, source)
     (wheel,) = wheels.glob("redundo-*.whl")
     assert wheel.name == f"redundo-{redundo.__version__}-py3-none-any.whl"
     with zipfile.ZipFile(wheel) as archive:

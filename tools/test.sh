@@ -23,4 +23,7 @@ fi
 # The documentation, rebuilt whole (-E: an incremental build would not repeat the warnings of
 # pages it did not reread): a warning (a broken reference, a docstring autodoc cannot read) fails.
 .venv/bin/sphinx-build -E -W --keep-going -q -b html docs build/docs
-.venv/bin/python -m pytest "$@"
+# The tests on every core (pytest-xdist; -n auto: one worker a core, two on CI's machine), each
+# test file whole on one worker (--dist loadfile): a file's module-scoped runs are made once and
+# its tests keep their order. A later -n or --dist in "$@" wins (bash tools/test.sh -n 0: one process).
+.venv/bin/python -m pytest -n auto --dist loadfile "$@"
