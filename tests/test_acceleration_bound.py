@@ -55,6 +55,7 @@ def bounded(biped):
     return replace(with_velocity_bound(None, SHORT), max_step_change=CHANGE)
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_the_bound_holds_in_a_run(biped):
     log = climb_step(biped, gait=SHORT, parameters=bounded(biped))
     q = log["q"]
@@ -71,6 +72,7 @@ def test_the_bound_holds_in_a_run(biped):
     assert at_bound >= 50, f"the bound binds at only {at_bound} steps: the test would not test it"
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_both_laws_take_the_same_bounded_steps(biped):
     parameters = bounded(biped)
     trajectory, terrain = climb_step_trajectory(biped, start_feet(biped), SHORT)
@@ -97,6 +99,7 @@ def test_both_laws_take_the_same_bounded_steps(biped):
     assert binding >= 10, f"only {binding} second steps at the bound: the test would not test it"
 
 
+@pytest.mark.slow  # whole scenario runs
 def test_a_bound_that_never_binds_changes_nothing(biped):
     free = with_velocity_bound(None, SHORT)
     wide = replace(free, max_step_change=10.0)

@@ -70,6 +70,7 @@ def test_support_centre():
     assert support_centre(Polygon([[0, 0], [2, 0], [2, 1], [0, 1]])).tolist() == [1.0, 0.5]
 
 
+@pytest.mark.slow  # the benchmark
 def test_bench_command_writes_json_and_its_markdown(tmp_path, capsys):
     out = tmp_path / "bench.json"
     assert main(["bench", "--steps", "2", "--repeats", "1", "--robots", "biped", "--json", str(out)]) == 0

@@ -168,6 +168,7 @@ def test_exit_statuses_are_defined_once_and_documented():
 
 
 # ------------------------------------------------------------------------ simulate
+@pytest.mark.slow  # the command on a whole run
 def test_simulate_writes_log_and_png(tmp_path, capsys):
     out, plot = tmp_path / "logs" / "run.json", tmp_path / "figs" / "fig.png"
     rc = main(["simulate", "step-prep", "--steps", "30", "--out", str(out), "--plot", str(plot)])
@@ -456,6 +457,7 @@ def _on_a_terminal(start) -> tuple[subprocess.Popen[bytes], bytes, bytes]:
     return process, stdout, terminal
 
 
+@pytest.mark.slow  # a sweep
 def test_sweep_shows_a_progress_bar_on_a_terminal(tmp_path):
     process, stdout, terminal = _on_a_terminal(lambda stderr: _sweep_quick(tmp_path, stderr))
     assert process.returncode == 0
@@ -463,6 +465,7 @@ def test_sweep_shows_a_progress_bar_on_a_terminal(tmp_path):
     assert b"[4/4] link_length=0.375, links_per_leg=4: stable" in stdout
 
 
+@pytest.mark.slow  # a sweep
 def test_sweep_is_quiet_on_a_pipe(tmp_path):
     process = _sweep_quick(tmp_path, subprocess.PIPE)
     stdout, stderr = process.communicate(timeout=300)
@@ -471,6 +474,7 @@ def test_sweep_is_quiet_on_a_pipe(tmp_path):
     assert b"4 rows (4 stable)" in stdout
 
 
+@pytest.mark.slow  # the command on a whole run
 def test_view_shows_its_progress_on_a_terminal_and_is_quiet_on_a_pipe(tmp_path):
     """`redundo view RUN --html` says what it is doing (reading, meshes, frames, tracks) on a
     terminal, and nothing on a pipe."""

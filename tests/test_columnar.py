@@ -23,6 +23,7 @@ def crawl_log(solo12):
     return crawl(solo12, gait=SHORT, cycles=1)
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_npz_reads_back_the_json_log_whole(crawl_log, tmp_path):
     json_path, npz_path = tmp_path / "run.json", tmp_path / "run.npz"
     runlog.write(json_path, crawl_log)
@@ -36,6 +37,7 @@ def test_npz_reads_back_the_json_log_whole(crawl_log, tmp_path):
     assert size >= 5, f"the .npz is only {size:.1f} x smaller than the JSON"
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_columns_as_arrays_and_a_table(crawl_log, tmp_path):
     path = runlog.write(tmp_path / "run.npz", crawl_log)
     log = runlog.read(path)

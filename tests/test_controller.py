@@ -70,6 +70,7 @@ def assert_same_step(reference, ours, what: str, atol: float = 1e-10) -> None:
 
 
 # ------------------------------------------------------------ 1. whole runs
+@pytest.mark.slow  # whole scenario runs
 @pytest.mark.parametrize("solver", ["qp", "law"])
 @pytest.mark.parametrize("robot_name,steps", [("biped", 330), ("four_link_biped", 150), ("solo12", 120),
                                               ("talos", 120)])
@@ -109,6 +110,7 @@ def random_planar_problem(robot: Robot, rng: np.random.Generator) -> tuple[np.nd
     return q, Target(task, support_from_feet(robot.spec, feet, contacts))
 
 
+@pytest.mark.slow  # whole scenario runs
 @pytest.mark.parametrize("solver", ["qp", "law"])
 def test_controller_equals_reference_on_every_branch(biped, solver):
     """Large gains (gain_safety 1.99 with max_null_step 1; zeta 10 with max_null_step 0.5)

@@ -33,6 +33,7 @@ def test_crawl_is_a_registered_scenario():
     assert SCENARIOS["crawl"] is crawl
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_com_margin_is_never_negative(run):
     worst = min(run.steps, key=lambda s: s["com_margin"])
     assert worst["com_margin"] >= 0, (
@@ -43,6 +44,7 @@ def test_com_margin_is_never_negative(run):
     assert set(run.column("status")) == {"ok"}
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_feet_are_tracked_at_the_end_of_every_sample(run):
     errors = end_of_sample_errors(run)
     worst = max(errors, key=lambda i: errors[i])
@@ -50,6 +52,7 @@ def test_feet_are_tracked_at_the_end_of_every_sample(run):
     assert len(errors) == run.header["parameters"]["samples"] and run.header["stationary"]
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_one_foot_swings_at_a_time_in_the_wave_order(run, solo12):
     order = run.header["parameters"]["order"]
     assert order == ["HL", "FL", "HR", "FR"], "hind left, front left, hind right, front right"
@@ -66,6 +69,7 @@ def test_one_foot_swings_at_a_time_in_the_wave_order(run, solo12):
             assert len(contacts) == 4, (step["k"], step["phase"], contacts)
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_com_is_in_the_next_triangle_before_each_lift_off(run, solo12):
     """At the end of each unload phase, and all through the swing that follows, the CoM is
     inside the triangle of the three feet that stay (checked here from the feet targets)."""
@@ -84,6 +88,7 @@ def test_com_is_in_the_next_triangle_before_each_lift_off(run, solo12):
     assert checked == 4 * CYCLES
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_the_body_advances_with_the_feet(run, solo12):
     stride = run.header["parameters"]["stride"]
     first = np.array(run.steps[0]["feet_target"]).reshape(4, 3)

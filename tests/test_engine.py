@@ -83,6 +83,7 @@ def both(run: Any, *args: Any, **kwargs: Any) -> tuple[RunLog, RunLog]:
 
 
 # ---------------------------------------------------------------- 1. whole runs
+@pytest.mark.slow  # whole scenario runs
 @pytest.mark.parametrize("robot_name", ["biped", "four_link_biped", "solo12", "talos"])
 @pytest.mark.parametrize("solver", ["qp", "law"])
 def test_step_prep_is_the_same_on_both_laws(request, robot_name, solver):
@@ -91,6 +92,7 @@ def test_step_prep_is_the_same_on_both_laws(request, robot_name, solver):
     assert_same_run(compiled, reference, f"step-prep on {robot_name}, {solver}")
 
 
+@pytest.mark.slow  # whole scenario runs
 def test_climb_step_is_the_same_on_both_laws(biped):
     compiled, reference = both(climb_step, biped, gait=SHORT)
     statuses = set(compiled.column("status"))
@@ -134,6 +136,7 @@ def test_massless_legs_and_a_feet_file_are_the_same_on_both_laws(biped, tmp_path
     assert_same_run(compiled, reference, "feet file")
 
 
+@pytest.mark.slow  # whole scenario runs
 @pytest.mark.parametrize("robot_name,scenario", [("biped", "climb-step"), ("solo12", "crawl")])
 def test_plan_tracking_is_the_same_on_both_laws(request, robot_name, scenario):
     """The tracking pull of a plan's configurations (here a run's own end-of-sample ones,
@@ -155,6 +158,7 @@ def with_torque_limits(robot: Robot) -> Robot:
     return Robot.load(robot.urdf_path, dataclasses.replace(robot.spec, torque_limits=True))
 
 
+@pytest.mark.slow  # whole scenario runs
 @pytest.mark.parametrize("robot_name", ["biped", "talos"])
 def test_step_prep_with_the_torque_family_is_the_same_on_both_laws(request, robot_name):
     """step-prep's target is one sole (the biped's left, TALOS's left): the family has rows."""
@@ -164,6 +168,7 @@ def test_step_prep_with_the_torque_family_is_the_same_on_both_laws(request, robo
     assert_same_run(compiled, reference, f"step-prep with torque limits on {robot_name}")
 
 
+@pytest.mark.slow  # whole scenario runs
 def test_a_heavy_legged_climb_with_the_torque_family_is_the_same_on_both_laws(tmp_path):
     """Legs twice as heavy, the default actuators: the family binds during the swings."""
     urdf, _ = write_biped(BipedParameters(link_mass=2.0, effort_lever=1.25), tmp_path, "heavy")
@@ -186,6 +191,7 @@ def test_a_heavy_legged_climb_with_the_torque_family_is_the_same_on_both_laws(tm
 
 
 # ---------------------------------------------------------------- 2. per step, bounds active
+@pytest.mark.slow  # a whole scenario run
 def test_every_step_of_a_bounded_run_is_the_same_from_the_same_state(biped):
     """climb-step with the joints' velocity bounds and a |dq| bound that bind often: from
     each logged configuration, both laws (fresh, no warm start) take the same step."""

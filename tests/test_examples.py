@@ -22,7 +22,9 @@ EXPECT = {
     "payload_recovery.py": (("--offset", "0.75", "--masses", "1,32", "--resolution", "8"),
                             "largest payload recovered"),
 }
-SLOW = {"massless_legs.py", "payload_recovery.py", "plan_and_track.py"}
+# each a whole run in its own process: the quick run keeps one (the cheapest), CI runs them all
+SLOW = {"massless_legs.py", "payload_recovery.py", "plan_and_track.py", "custom_feet_trajectory.py",
+        "urdf_swap.py"}
 
 
 def test_every_example_is_tested():

@@ -103,6 +103,7 @@ def test_task_of_is_the_inverse_of_contact_points():
     np.testing.assert_allclose(contact_points(robot, task.reshape(4, 3)), points, atol=1e-15)
 
 
+@pytest.mark.slow  # whole scenario runs
 def test_crawl_with_spherical_offset_feet_is_the_same_on_both_laws():
     from gait_checks import measure
     from test_engine import assert_same_run, both

@@ -69,6 +69,7 @@ def climb(robot: Robot, factor: float) -> RunLog:
     return _CLIMBS[factor]
 
 
+@pytest.mark.slow  # a whole scenario run
 @pytest.mark.parametrize("factor", [0.5, 0.0, 0.25, 0.75])
 def test_climb_step(biped, factor):
     log = climb(biped, factor)
@@ -84,6 +85,7 @@ VARIANTS = {"links x1.5": BipedParameters(link_length=0.375),
             "four links per leg": BipedParameters(links_per_leg=4)}
 
 
+@pytest.mark.slow  # a whole scenario run
 @pytest.mark.parametrize("name", list(VARIANTS))
 def test_climb_step_on_variants(tmp_path, name):
     robot = load_robot(write_biped(VARIANTS[name], tmp_path, "variant")[0])
@@ -130,6 +132,7 @@ def disturbed(biped) -> RunLog:
     return disturbance(biped, payload=4.0)
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_disturbance_recovers_by_redundancy(biped, disturbed):
     recovery = disturbed.header["recovery"]
     assert recovery["lowest_margin"] < 0, "the payload should push the CoM out of the sole"
@@ -141,6 +144,7 @@ def test_disturbance_recovers_by_redundancy(biped, disturbed):
     assert biped.model.inertias[1].mass == pytest.approx(4.0)
 
 
+@pytest.mark.slow  # whole scenario runs
 def test_disturbance_recovery_steps_grow_with_the_payload(biped, disturbed):
     heavier = disturbance(biped, payload=12.0)
     a, b = disturbed.header["recovery"], heavier.header["recovery"]
@@ -148,6 +152,7 @@ def test_disturbance_recovery_steps_grow_with_the_payload(biped, disturbed):
     assert b["recovery_steps"] is not None and b["recovery_steps"] >= a["recovery_steps"]
 
 
+@pytest.mark.slow  # whole scenario runs
 @pytest.mark.parametrize("scenario", ["climb-step", "walk"])
 def test_massless_legs_leave_the_support_where_redundo_does_not(biped, scenario):
     if scenario == "climb-step":

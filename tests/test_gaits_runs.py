@@ -7,8 +7,8 @@ targets at the end of each sample (``feet_error_next`` at its last step), TALOS'
 the terrain, the run stationary at its end; and what each gait is for: the body advancing
 with the feet, the feet on the step's top. TALOS runs the commands a user would type
 (``redundo simulate walk --spec urdf/talos_legs.toml``, ``climb-step``) at their defaults;
-the others run shorter phases (30 samples a shift, 20 a swing), the climbs of the
-multi-legged robots (24 to 38 swings) marked slow.
+the others run shorter phases (30 samples a shift, 20 a swing). Each is a whole run: the
+developer's quick run (``-m "not slow"``) keeps the hexapod's tripod, CI runs them all.
 """
 
 from __future__ import annotations
@@ -75,6 +75,7 @@ def talos_runs(tmp_path_factory) -> dict[str, RunLog]:
     return out
 
 
+@pytest.mark.slow  # the command on a whole run
 @pytest.mark.parametrize("scenario", ["walk", "climb-step"])
 def test_talos_walks_and_climbs_statically_stable_with_flat_soles(talos_runs, scenario):
     log = talos_runs[scenario]
@@ -93,13 +94,13 @@ def test_talos_walks_and_climbs_statically_stable_with_flat_soles(talos_runs, sc
 
 # ------------------------------------------------------------------------- multi-legged
 @pytest.mark.parametrize(("name", "scenario", "options"), [
-    ("hexapod", "crawl", {"cycles": 1}),
-    ("hexapod", "tripod", {"cycles": 1}),
-    ("hexapod", "walk", {"strides": 1}),
-    ("anymal", "crawl", {"cycles": 1}),
+    pytest.param("hexapod", "crawl", {"cycles": 1}, marks=pytest.mark.slow),
+    ("hexapod", "tripod", {"cycles": 1}),        # the quick run's one: whole runs, each of them
+    pytest.param("hexapod", "walk", {"strides": 1}, marks=pytest.mark.slow),
+    pytest.param("anymal", "crawl", {"cycles": 1}, marks=pytest.mark.slow),
     pytest.param("octopod", "crawl", {"cycles": 1}, marks=pytest.mark.slow),
-    ("octopod", "walk", {"strides": 1}),
-    ("solo12", "walk", {"strides": 1}),
+    pytest.param("octopod", "walk", {"strides": 1}, marks=pytest.mark.slow),
+    pytest.param("solo12", "walk", {"strides": 1}, marks=pytest.mark.slow),
 ])
 def test_multi_legged_gaits_on_flat_ground(name, scenario, options):
     """The wave (crawl) on any number of feet, the tripods (tripod; walk's own pattern on a

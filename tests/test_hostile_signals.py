@@ -85,6 +85,7 @@ def simulate_folder(tmp_path_factory) -> Path:
     return tmp_path_factory.mktemp("simulate")
 
 
+@pytest.mark.slow  # a whole run interrupted
 @pytest.mark.parametrize("number,moment", [
     (signal.SIGINT, 0.1), (signal.SIGTERM, 0.1),     # while the parser is built (held back till then)
     (signal.SIGINT, 2.5), (signal.SIGTERM, 2.5),     # during the run
@@ -157,6 +158,7 @@ class Terminal:
         os.close(self.master)
 
 
+@pytest.mark.slow  # a whole run interrupted
 @pytest.mark.parametrize("number,moment", [
     (signal.SIGTERM, "on-line law"), (signal.SIGINT, "optimising"), (signal.SIGTERM, "optimising"),
     (signal.SIGKILL, "optimising"),
@@ -192,6 +194,7 @@ def test_plan_interrupted(plan_folder, number, moment):
     assert leftovers(folder) == []
 
 
+@pytest.mark.slow  # an optimised plan
 def test_plan_runs_after_its_interruptions(plan_folder):
     done = subprocess.run([sys.executable, "-m", "redundo.cli", "plan", "climb-step", "--max-iterations", "2",
                            "--out", "plan.json"], cwd=plan_folder, capture_output=True, text=True,
@@ -210,6 +213,7 @@ GRID = """
 """
 
 
+@pytest.mark.slow  # a sweep interrupted, then resumed
 @pytest.mark.parametrize("number,jobs", [
     (signal.SIGTERM, 1), pytest.param(signal.SIGINT, 2, marks=pytest.mark.slow),
     pytest.param(signal.SIGTERM, 2, marks=pytest.mark.slow), (signal.SIGKILL, 1)],

@@ -92,7 +92,9 @@ BIPEDS = {
     "chassis CoM ahead": dict(left=[0.25] * 3, right=[0.25] * 3, hips=(-0.125, 0.125), chassis_com=0.06),
     "flipped axes": dict(left=[0.25] * 3, right=[0.25] * 3, hips=(-0.125, 0.125), flip=True),
 }
-SLOW = {"hips at one point, four links", "three and four links", "unequal links"}
+# each a whole climb: the quick run keeps one biped (flipped axes), CI runs them all
+SLOW = {"hips at one point, four links", "three and four links", "unequal links", "hips at one point",
+        "chassis CoM ahead"}
 GAIT = GaitParameters(samples_transfer=40, samples_swing=30)
 
 
@@ -117,6 +119,7 @@ def test_handmade_bipeds_stay_statically_stable(handmade, scenario):
     assert tilt < 0.1, f"{name}: the chassis pitched to {tilt:.3f} rad"
 
 
+@pytest.mark.slow  # whole scenario runs
 def test_identical_runs_give_identical_logs(handmade):
     """Bit for bit: the same configurations and statuses (ProxSuite's answers are polished)."""
     name, robot = handmade

@@ -149,6 +149,7 @@ def test_task_hessian_matches_finite_differences(request, robot_name, seed):
         f"{robot_name}: dJ/dq off by {np.abs(hessian - fd).max():.3g}")
 
 
+@pytest.mark.slow  # a plan's gradient by finite differences
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(seed=st.integers(0, 2**31 - 1), start=st.sampled_from([2, 20, 40, 50, 75, 100, 110]),
        scale=st.sampled_from([0.02, 0.2]), weighted=st.booleans())
@@ -213,6 +214,7 @@ def test_paper_gradient_is_not_the_gradient(biped, climb):
     assert 1e-3 < error < 1.0, f"the paper's gradient is {error:.3g} off"
 
 
+@pytest.mark.slow  # a plan's gradient by finite differences
 def test_tracking_term_gradient(biped, climb, plan):
     objective = tracking_objective(climb.objective(biped), biped, np.full(biped.nv, 2.0), 50.0)
     q = plan.configurations[50]
@@ -254,6 +256,7 @@ def test_lbfgs_reaches_the_gradient_methods_cost_with_fewer_evaluations(problem,
     assert passes[0] < passes[1], f"L-BFGS {passes[0]} passes, gradient method {passes[1]}"
 
 
+@pytest.mark.slow  # an optimised plan
 def test_interrupt_keeps_the_best_plan(problem, warm_start):
     """Ctrl-C (KeyboardInterrupt) inside the iterations: the best plan so far comes back."""
     def interrupt(iteration, cost, gradient):
@@ -460,6 +463,7 @@ def test_ctrl_c_writes_the_best_plan_whole(tmp_path):
 
 
 # ------------------------------------------------------------------ the crawl (a quadruped)
+@pytest.mark.slow  # an optimised plan
 def test_crawl_is_planned_and_tracked_on_solo12(tmp_path, capsys):
     """The crawl on Solo-12, its first 40 samples (settle and the first unload), by the
     command: L-BFGS from the on-line law lowers the cost, the plan file reads back, and

@@ -85,6 +85,7 @@ def test_compiled_equals_reference_where_damped_and_too_fast(biped, climb):
     assert_equal_passes(reference, compiled, controls)
 
 
+@pytest.mark.slow  # an optimised plan
 @pytest.mark.parametrize("start", [0, 60, 150])
 def test_compiled_equals_reference_on_solo12s_crawl(solo12, crawl, start):
     """The free flyer: dIntegrate and dDifference on SE(3); the whole gait objective."""

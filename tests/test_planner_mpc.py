@@ -61,6 +61,7 @@ def test_the_walks_cycle_is_found(biped, walk):
         find_cycle(climb.trajectory, climb.supports)
 
 
+@pytest.mark.slow  # an optimised plan
 def test_the_periodic_plan_closes_its_cycle(biped, periodic):
     q = periodic.configurations
     gap = np.abs(biped.difference(q[0] + periodic.shift, q[-1])).max()

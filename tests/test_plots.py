@@ -27,6 +27,7 @@ from redundo.summary import summarise
 PNG = b"\x89PNG\r\n\x1a\n"
 
 
+@pytest.mark.slow  # a whole run and its figure
 def test_simulate_crawl_plot_works(tmp_path, capsys):
     out = tmp_path / "crawl.png"
     assert cli(["simulate", "crawl", "--spec", str(URDF_DIR / "solo12.toml"), "--cycles", "1",
@@ -36,6 +37,7 @@ def test_simulate_crawl_plot_works(tmp_path, capsys):
     assert data.startswith(PNG) and len(data) > 50_000
 
 
+@pytest.mark.slow  # a whole run and its figure
 def test_step_prep_figure_on_a_3d_robot(solo12, tmp_path):
     from redundo.plots import plot_run
 
@@ -63,6 +65,7 @@ def _killed_script(target: Path) -> str:
     """)
 
 
+@pytest.mark.slow  # a whole run and its figure
 def test_a_figure_killed_while_written_leaves_no_partial_file(tmp_path):
     target = tmp_path / "figure.png"
     done = subprocess.run([sys.executable, "-c", _killed_script(target)], capture_output=True, timeout=120)
@@ -135,6 +138,7 @@ def test_summary_formats_vectors_as_vectors(solo12):
     assert row[len("tilt [rad]"):].split("]")[0].count(",") == 1, row
 
 
+@pytest.mark.slow  # a whole run and its figure
 @pytest.mark.parametrize("robot_name", ["biped", "solo12"])
 def test_gait_figure_has_the_papers_strips_against_time_postures_and_legends(request, robot_name, tmp_path,
                                                                             monkeypatch):

@@ -61,6 +61,7 @@ def test_the_library_refuses_too():
         step_prep(load_robot(spec=DATA / "bolt.toml"), steps=3)
 
 
+@pytest.mark.slow  # the command on a whole run
 def test_an_unstable_run_exits_3_and_names_the_first_step_outside(tmp_path, capsys):
     """A 0.25 m step: every phase's end posture exists (the pre-flight passes), but at the
     scenario's timing the CoM leaves the sole; the log is written and says where."""

@@ -85,6 +85,7 @@ def test_a_robot_outside_a_scenarios_class_is_not_run_and_says_why():
     assert table.robot_class(LOADERS["solo12"](), "crawl") is None
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_an_unstable_run_is_a_cell_naming_the_verdicts_first_step_outside(tmp_path):
     """A 0.25 m step on the paper's biped (tests/test_preflight.py: the pre-flight passes,
     the CoM leaves the sole at the scenario's timing)."""

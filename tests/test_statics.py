@@ -216,6 +216,7 @@ def test_level_coplanar_soles_use_no_friction(biped, solo12):
         assert log["friction_use"].max() < 1e-3, robot.model.name
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_the_default_climb_step_has_an_equilibrium_at_every_step(biped):
     log = climb_step(biped)
     assert log.header["statics"]["friction"] == 0.5  # the default mu

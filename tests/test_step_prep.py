@@ -40,6 +40,7 @@ def runs(robot: Robot) -> dict[str, RunLog]:
     return logs
 
 
+@pytest.mark.slow  # whole scenario runs
 @pytest.mark.parametrize("solver", ["qp", "law"])
 def test_com_enters_the_stance_sole_and_stays(runs, solver):
     log = runs[solver]

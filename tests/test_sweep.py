@@ -245,6 +245,7 @@ def test_interrupted_sweep_keeps_its_rows_and_resumes(tmp_path):
     assert all(by_id[r["task_id"]] == r for r in kept), "the rows kept are the interrupted run's"
 
 
+@pytest.mark.slow  # a sweep
 def test_plot_of_the_stable_region(local_run, tmp_path):
     _, result = local_run
     path = plot_stable_region(result.rows, "leg_mass_ratio", "link_length", tmp_path / "region.png")

@@ -10,6 +10,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 from redundo.gait.schedule import GaitParameters
 from redundo.model.robot import URDF_DIR, load_robot
@@ -24,6 +25,7 @@ from redundo.sweep.table import read_table, write_table
 DATA = Path(__file__).parent / "data"
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_an_unstable_climb_is_a_row_with_its_verdicts_first_step_outside():
     log = climb_step(load_robot("planar_biped"), gait=GaitParameters(step_height=0.25))
     outside = np.flatnonzero(log["support_margin"] < 0)
@@ -47,6 +49,7 @@ def test_no_static_equilibrium_on_a_slope_is_not_a_stable_row():
     assert f"k = {verdict['no_equilibrium']['k']}" in row["failure"], row["failure"]
 
 
+@pytest.mark.slow  # whole scenario runs
 def test_a_stable_row_a_refused_row_and_the_columns_read_back(tmp_path):
     stable = run_task(SweepTask(0, "step-prep", (), None, None, str(URDF_DIR / "planar_biped.toml"), ()))
     assert stable["verdict"] is True and stable["stable"] is True and stable["status"] == "stable"

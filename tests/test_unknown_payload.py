@@ -59,6 +59,7 @@ def unknown(biped) -> RunLog:
     return disturbance(biped, payload=4.0, unknown_payload=True)
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_the_controller_recovers_from_a_payload_it_does_not_know(biped, unknown):
     h = unknown.header
     assert h["parameters"]["unknown_payload"] is True
@@ -82,6 +83,7 @@ def test_the_controller_recovers_from_a_payload_it_does_not_know(biped, unknown)
     assert biped.total_mass == pytest.approx(10.0)
 
 
+@pytest.mark.slow  # whole scenario runs
 def test_a_known_payload_is_learnt_faster(biped, unknown):
     known = disturbance(biped, payload=4.0)
     assert "com_estimate" not in known.steps[0]

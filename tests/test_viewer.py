@@ -112,6 +112,7 @@ def free_port() -> int:
 
 
 # ------------------------------------------------------- the exported HTML, in chromium
+@pytest.mark.slow  # a browser session
 @pytest.mark.parametrize("frame", [OUTSIDE_FRAME, -1], ids=["com-outside", "com-inside"])
 def test_exported_scene_is_the_run_log(html, run, context, frame):
     _, log = run
@@ -125,6 +126,7 @@ def test_exported_scene_is_the_run_log(html, run, context, frame):
     page.close()
 
 
+@pytest.mark.slow  # a browser session
 def test_negative_twin_fails_without_the_com_marker(html, run, context, tmp_path):
     """The same check on a page whose CoM marker was never drawn must fail (the
     animation alone still creates the node: only its mesh is missing)."""
@@ -144,6 +146,7 @@ def test_negative_twin_fails_without_the_com_marker(html, run, context, tmp_path
     assert problems and all("CoM marker" in p for p in problems), problems
 
 
+@pytest.mark.slow  # a browser session
 def test_screenshot_has_the_robots_pixels(html, run, context):
     """Render the last frame with and without the robot: its pixels are where its
     chassis projects. REDUNDO_VIEWER_PNG=path keeps the picture (the README's)."""
@@ -178,6 +181,7 @@ def _png(data: bytes):
     return io.BytesIO(data)
 
 
+@pytest.mark.slow  # a browser session
 def test_polygon_support_and_terrain(run, context, tmp_path):
     """A hand-made 3D-style support (a polygon, vertices out of order) and a terrain
     with a step, on the step-prep run."""
@@ -209,6 +213,7 @@ def test_polygon_support_and_terrain(run, context, tmp_path):
     page.close()
 
 
+@pytest.mark.slow  # a browser session
 @pytest.mark.parametrize("name", ["step-prep", "climb-step"])
 def test_exported_html_plays_the_whole_motion(name, run, context, tmp_path, request):
     """The animation lasts the whole run, and its first and last frames are the run's."""
@@ -232,6 +237,7 @@ def _ground_at(log: runlog.RunLog, x: float) -> float:
     return terrain["ground"] + sum(s["height"] for s in terrain["steps"] if x >= s["x"])
 
 
+@pytest.mark.slow  # a browser session
 def test_view_any_urdf_in_its_stance(context, tmp_path):
     """`view --spec urdf/solo12.toml`: a 3D robot with STL meshes, its support polygon."""
     out = tmp_path / "solo.html"
@@ -314,6 +320,7 @@ def test_live_server_listens_on_loopback_only():
     assert ("127.0.0.1", port) not in listening()
 
 
+@pytest.mark.slow  # a browser session
 def test_live_viewer_follows_a_simulation(context):
     """Entries appended by the inner loop are shown as they come: the browser opened
     afterwards gets the CoM where the last step put it."""
@@ -595,6 +602,7 @@ def test_simulate_interrupted_mid_run_ends_cleanly():
     assert ("127.0.0.1", port) not in listening(), "the server outlived the command"
 
 
+@pytest.mark.slow  # a browser session
 @pytest.mark.parametrize("name", ["anymal", "talos_legs"])
 def test_meshes_are_decimated_to_the_triangle_budget_or_kept_whole(name):
     """The page's meshes within 1 % of the default budget (whole meshes far above it), and

@@ -55,6 +55,7 @@ def _check(context, robot: Robot, log: RunLog, path, frames: list[int]) -> None:
     page.close()
 
 
+@pytest.mark.slow  # a browser session
 def test_crawl_scene_shows_the_support_polygons(solo12, crawl_log, context, tmp_path):
     steps = crawl_log.steps
     unload = next(n for n, s in enumerate(steps) if s["phase"] == "unload-FL" and s["i"] > 0)
@@ -74,6 +75,7 @@ def test_crawl_scene_shows_the_support_polygons(solo12, crawl_log, context, tmp_
     _check(context, solo12, crawl_log, tmp_path / "crawl.html", [shrinking, swing, len(steps) - 1])
 
 
+@pytest.mark.slow  # a browser session
 def test_com_projection_outside_then_inside_the_triangle(solo12, context, tmp_path):
     """The base shifted 3 cm towards the front left foot with the feet kept where they
     stood: the CoM projection starts outside the triangle of the three other feet."""

@@ -60,6 +60,7 @@ def seek(page, time: float) -> dict:
     return page.evaluate("() => window.redundo.state()")
 
 
+@pytest.mark.slow  # a browser session
 def test_readout_at_three_seek_times_is_the_run_log(crawl_page, context):
     url, log = crawl_page
     page = open_page(context, url)
@@ -97,6 +98,7 @@ def page_robot(log: RunLog):
     return load_robot(log.header["urdf"]["path"], log.header["spec"]["path"])
 
 
+@pytest.mark.slow  # a browser session
 def test_a_quantity_the_log_lacks_is_left_out(biped, tmp_path, context):
     """step-prep logs have no support margin: no row for it (not a zero), and its strips are
     against the inner step k (no time axis)."""
@@ -125,6 +127,7 @@ def _cursor(page, key: str) -> tuple[float, int]:
     return x, frame
 
 
+@pytest.mark.slow  # a browser session
 def test_cursor_follows_the_animation(crawl_page, context):
     url, log = crawl_page
     page = open_page(context, url)
@@ -149,6 +152,7 @@ def test_cursor_follows_the_animation(crawl_page, context):
     page.close()
 
 
+@pytest.mark.slow  # a browser session
 def test_click_on_a_strip_seeks_the_animation(crawl_page, context):
     url, log = crawl_page
     page = open_page(context, url)
@@ -176,6 +180,7 @@ def test_click_on_a_strip_seeks_the_animation(crawl_page, context):
     page.close()
 
 
+@pytest.mark.slow  # a browser session
 def test_page_fetches_nothing(crawl_page, context):
     url, _ = crawl_page
     before = len(context.requests)
@@ -189,6 +194,7 @@ def test_page_fetches_nothing(crawl_page, context):
     assert not context.refused
 
 
+@pytest.mark.slow  # a browser session
 def test_legend_and_colours(crawl_page, context):
     url, _ = crawl_page
     page = open_page(context, url)
@@ -218,6 +224,7 @@ def test_legend_and_colours(crawl_page, context):
     page.close()
 
 
+@pytest.mark.slow  # a browser session
 def test_camera_views(crawl_page, context):
     url, _ = crawl_page
     page = open_page(context, url)

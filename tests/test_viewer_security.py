@@ -222,6 +222,7 @@ def test_live_server_refuses_a_dns_rebinding_page():
         assert _get(f"http://{own}/static/main.min.js") == 403
 
 
+@pytest.mark.slow  # a browser session
 def test_live_page_works_with_its_token_only(tmp_path):
     robot = load_robot()
     with chromium(tmp_path / "profile") as context, LiveViewer(robot, port=0, announce=False) as live:

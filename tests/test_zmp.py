@@ -128,6 +128,7 @@ def test_pulling_contacts_have_no_zmp():
     assert falling is None
 
 
+@pytest.mark.slow  # a whole scenario run
 def test_gait_log_zmp(biped):
     """A short climb-step's logged ZMP: the same as from its end-of-sample configurations, the
     same whichever steps are kept, its margin in the sample's contact soles' hull, its lowest
