@@ -556,7 +556,8 @@ def markdown(result: dict[str, Any]) -> str:
     lines = ["| median [p25, p75]; ratio: median [range] over the rounds | " + " | ".join(columns) + " |",
              "|---|" + "---|" * len(columns)]
     lines += [f"| {label(name)} | " + " | ".join(cells) + " |" for name, cells in rows]
-    labels = {"kinematics": "Pinocchio passes and reads", "kernel_evaluate": "compiled V, ∇V, analysis, gain",
+    labels = {"kinematics": "a new configuration's set-up", "kernel_evaluate":
+              "compiled kinematics, V, ∇V, analysis, gain",
               "kernel_direction_box": "compiled task step and box", "step": "whole step",
               "python_rest": "the rest (Python)"}
     robots = result["robots"]
