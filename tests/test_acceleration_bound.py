@@ -107,5 +107,6 @@ def test_a_bound_that_never_binds_changes_nothing(biped):
     assert a.column("status") == b.column("status")
     assert np.array_equal(a["q"], b["q"])
     r = climb_step(biped, gait=SHORT, parameters=wide, engine="reference")
-    assert r.column("status") == b.column("status")
-    assert np.abs(r["q"] - b["q"]).max() <= 1e-9
+    from test_engine import assert_same_run  # the same statuses (but a tie at a bound), q to 1e-9
+
+    assert_same_run(b, r, "climb-step with a change bound that never binds")

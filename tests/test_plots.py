@@ -107,7 +107,9 @@ def test_feet_error_axis_starts_at_the_first_non_zero_error(biped, tmp_path, mon
 
     log = step_prep(biped, steps=40)
     errors = np.array(log.column("feet_error"))
-    assert errors[0] == 0.0 and (errors > 0).any(), "setup: the feet start on target"
+    # the stance puts the feet on target by Pinocchio's kinematics, the law reads them by its
+    # compiled twin: they agree to rounding
+    assert errors[0] <= 1e-15 and (errors > 1e-12).any(), "setup: the feet start on target"
     kept = {}
     # keep the figure instead of writing it, to read its axes
     monkeypatch.setattr(plots, "save_figure", lambda fig, path, dpi: kept.setdefault("fig", fig) and path)
