@@ -129,10 +129,14 @@ class CompiledProblem:
             self._halfspaces[n, :len(h)] = h
         self._nhalf = np.array([len(h) for h in halfspaces], dtype=np.int64)
         self._slot = _Slot(self._controller, self._controller._capacity(most))
-        try:
-            self._tree = kinematic_tree(robot.model, self._controller._frames, robot.feet_frames)
-        except TreeError as error:
-            raise PlanError(f"the compiled planner cannot plan for this robot: {error}") from None
+        # the controller's compiled kinematics (it never steps: its tables are the planner's)
+        tree = self._controller._tree
+        if tree is None:  # a joint the compiled kinematics do not know: building them says which
+            try:
+                tree = kinematic_tree(robot.model, self._controller._frames, robot.feet_frames)
+            except TreeError as error:
+                raise PlanError(f"the compiled planner cannot plan for this robot: {error}") from None
+        self._tree = tree
         bounds = reference._bounds
         self._bounds = np.full((n_samples - 1, nv), np.inf) if bounds is None else np.array(bounds)
         self.free_start = bool(free_start)
