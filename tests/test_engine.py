@@ -240,7 +240,9 @@ def family_matches(robot: Robot, objective: Objective, q: np.ndarray, target: Ta
     assert not controller._python, "every family here is compiled"
     controller.reset(q)
     ours = controller.evaluate(target)
-    assert ours.total == pytest.approx(reference.total, rel=1e-12, abs=1e-12)
+    # V is the weighted sum of its terms: held to its terms' tolerance (a sliver of a support
+    # polygon, 6e-5 m wide, puts the CoM's term at 300 with a 1e-12 relative rounding difference)
+    assert ours.total == pytest.approx(reference.total, rel=1e-11, abs=1e-12)
     for term, value in reference.terms.items():
         assert ours.terms[term] == pytest.approx(value, rel=1e-11, abs=1e-12), term
     scale = max(1.0, float(np.max(np.abs(reference.gradient))))
