@@ -41,7 +41,9 @@ def assert_same(a: StaticsResult, b: StaticsResult, statics: Statics) -> None:
     assert b.point_forces == pytest.approx(a.point_forces, abs=tol)
     assert b.torques == pytest.approx(a.torques, abs=tol)  # the lever arms are < 1 m
     assert b.torque_ratio == pytest.approx(a.torque_ratio, abs=1e-6)
-    assert b.worst_joint == a.worst_joint or abs(a.torque_ratio) < 1e-9
+    if b.worst_joint != a.worst_joint and abs(a.torque_ratio) >= 1e-9:  # a tie (Solo-12's mirrored knees)
+        j = statics.joint_names.index(b.worst_joint)
+        assert abs(a.torques[j]) * statics._inverse_effort[j] == pytest.approx(a.torque_ratio, abs=1e-6)
     # |F_t| / (mu F_n) of the foot that uses the most: a force error e changes it by up to
     # 2 e / (mu F_n), large on a foot that carries little (Solo-12's third foot, 0.08 N of 24.5)
     pushing = a.forces[:, 2][a.forces[:, 2] > 1e-9 * weight]
@@ -120,6 +122,72 @@ def test_a_slope(biped, mu):
         a = slow.at(q, contacts)
         assert_same(a, fast.at(q, contacts), slow)
     assert slow.at(q, ("left", "right")).equilibrium == (mu > math.tan(SLOPE))
+
+
+# ---------------------------------------------------------------- the exact active set
+def kkt_excess(result: StaticsResult, statics: Statics, q: np.ndarray) -> tuple[float, float, float]:
+    """(max |A x - b|, max(G x), 1/2 x^T P x) of *result*'s point forces x (units of M g) in
+    the least-force QP at *q*: its equilibrium residual, its largest cone row, its objective."""
+    robot, weight, points = statics.robot, statics.weight(), result.points
+    assert points is not None
+    n, d, nb = len(points), points.dim, robot.base_nv
+    x = result.point_forces[:, [0, 2] if robot.planar else [0, 1, 2]].reshape(-1) / weight
+    A = points.jacobian.reshape(n * d, robot.nv)[:, :nb].T
+    b = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), q)[:nb] / weight
+    G = statics._cones(points)
+    diagonal = np.tile([*[101.0] * (d - 1), 1.0], n)
+    return float(np.abs(A @ x - b).max()), float((G @ x).max()), 0.5 * float(x @ (diagonal * x))
+
+
+@pytest.mark.parametrize("name", ["biped", "solo12", "talos"])
+def test_an_active_cone_is_solved_exactly_by_the_active_set(request, name):
+    """Where a cone is active (step-prep moving the CoM over one sole: the other sole's
+    corners would pull; on each sole alone, on Solo-12's sets of three feet), and on contact
+    sets with no equilibrium (where the active set gives way to ProxSuite), the default
+    statics takes the exact active set, ProxSuite never (``active_set`` counts each). Its
+    answer meets the KKT conditions: the equilibrium to 1e-10 M g, every cone row <= 1e-12 M g,
+    and an objective no larger than ProxSuite's (whose answer is feasible to its 1e-9); the
+    same statics as ProxSuite's (active_set=False) and as qpsolvers' to the QP's tolerance."""
+    robot: Robot = request.getfixturevalue(name)
+    names = robot.spec.foot_names
+    prep = ([np.array(s["q"]) for s in step_prep(robot).steps] if name != "talos"
+            else request.getfixturevalue("talos_prep"))
+    slow = Statics(robot, parameters=StaticsParameters(direct=False))
+    fast = Statics(robot)
+    proxsuite_only = Statics(robot, parameters=StaticsParameters(active_set=False))
+    solved = 0
+    # every foot, and every foot but one (Solo-12: its cones are active on three feet only)
+    sets = [tuple(names)] + [tuple(n for n in names if n != lifted) for lifted in names]
+    for q in prep:
+        for contacts in sets:
+            a, b, c = fast.at(q, contacts), proxsuite_only.at(q, contacts), slow.at(q, contacts)
+            assert_same(c, a, slow)
+            assert_same(b, a, slow)
+            if a.equilibrium:
+                solved += 1
+                residual, excess, objective = kkt_excess(a, fast, q)
+                assert residual <= 1e-10 and excess <= 1e-12, (residual, excess)
+                assert objective <= kkt_excess(b, fast, q)[2] + 1e-9
+    assert fast.active_set >= 3, f"{fast.active_set} QPs with an active cone: the active set is not tested"
+    assert proxsuite_only.active_set == 0 and solved > fast.active_set
+
+
+def test_the_active_set_gives_way_to_proxsuite(monkeypatch, biped, biped_prep):
+    """With no pass allowed, every QP with an active cone goes to ProxSuite: the same answers."""
+    from redundo.physics import direct
+
+    monkeypatch.setattr(direct, "ACTIVE_SET_PASSES", -10_000)
+    slow, fast = both(biped)
+    for q in biped_prep[::10]:
+        assert_same(slow.at(q, ("left", "right")), fast.at(q, ("left", "right")), slow)
+    assert fast.active_set == 0 and fast.unconstrained < len(biped_prep[::10])
+
+
+def test_active_set_is_a_flag(biped):
+    from redundo.errors import InputError
+
+    with pytest.raises(InputError, match="active_set = 1: must be True or False"):
+        StaticsParameters(active_set=1)  # type: ignore[arg-type]
 
 
 def test_along_a_run_with_infeasible_steps_between(solo12, biped, biped_prep):

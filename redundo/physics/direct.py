@@ -26,6 +26,20 @@ every solve; after any answer that is not ``PROXQP_SOLVED`` the problem is rebui
 warm start comes from a failed answer. The answer is then checked against the equilibrium and
 the cones by the caller exactly as qpsolvers' is.
 
+**A QP with an active cone, solved exactly.** For the least-force objective (P diagonal, no
+linear term) a QP whose equality-constrained optimum leaves a cone (a corner that would pull,
+a sole at its friction limit) goes first to an active set
+(:func:`redundo.law.kernel.statics.active_set`): each pass solves the problem with the
+equilibrium and a working set of cone rows as equalities, drops the row of the most negative
+multiplier or adds the most violated row. It stops where no multiplier is below -1e-12 and
+no cone row above 1e-12 (:data:`ACTIVE_SET_TOLERANCE`): every KKT condition of the convex QP
+holds, so its answer is the QP's one minimiser, to rounding (ProxSuite's warm-started answers
+differ from it by up to 2e-7 M g on the walk, daqp's dual active set by 1e-9 M g). Where it
+gives up (a singular system: dependent rows, a single point in 3D; more than
+:data:`ACTIVE_SET_PASSES` + 2 passes a row) ProxSuite solves the QP. On the walk (``simulate walk
+--strides 6``) all 3090 QPs with an active cone took it, each about 50 us faster than through
+ProxSuite (the statics' 13 011 calls 36 -> 24 us on average).
+
 **A QP whose answer is known.** When the configuration's bytes, the contacts, gravity's
 generalized force g(q) and the weight M g are those of the previous solve on the same
 contact set, the QP's data (J_c(q), g_b, the cones, the objective) is the same, so is its
@@ -46,13 +60,20 @@ from ..model.robot import Robot
 from ..model.terrain import Terrain
 from .contacts import ContactPoints
 
-__all__ = ["ContactLayout", "DirectQP", "PROXQP_SETTINGS", "equality_optimum", "EXACT"]
+__all__ = ["ContactLayout", "DirectQP", "PROXQP_SETTINGS", "equality_optimum", "EXACT",
+           "ACTIVE_SET_TOLERANCE", "ACTIVE_SET_PASSES"]
 
 PROXQP_SETTINGS: dict[str, float] = {"eps_abs": 1e-9, "eps_rel": 0.0, "eps_primal_inf": 1e-8,
                                      "eps_dual_inf": 1e-8}
 """The dense problem's tolerances (see the module doc)."""
 MAX_ITER = 10_000
 """ProxSuite's own default outer iterations (as through qpsolvers)."""
+
+ACTIVE_SET_TOLERANCE = 1e-12
+"""The exact active set's tolerance on its KKT conditions (units of M g): the largest cone row
+G x and the most negative multiplier it accepts (module doc)."""
+ACTIVE_SET_PASSES = 10
+"""Its passes beyond two per row of G before it gives the QP to ProxSuite."""
 
 EXACT = 1e-10
 """largest equilibrium residual (units of M g) of an equality-constrained optimum taken as the QP's
@@ -124,6 +145,18 @@ class ContactLayout:
         torques, the points' world forces, the feet's forces, CoP)."""
         self.offsets = np.cumsum([0, *(math.prod(shape) for shape in self.shapes)]).astype(np.int64)
         """the blocks' bounds in the flat buffer."""
+        bounds = self.offsets.tolist()
+        self._spans = [(bounds[k], bounds[k + 1], shape) for k, shape in enumerate(self.shapes)]
+        self.generalized = np.zeros(nv)
+        """gravity's generalized force at the configuration read last (the compiled statics')."""
+        self.placement = np.zeros((len(feet), 4, 4))
+        """the contact feet's placements read last (nc, 4, 4)."""
+        self.jacobian = np.zeros((len(feet), 6, nv))
+        """their LOCAL_WORLD_ALIGNED Jacobians (nc, 6, nv)."""
+        self.record: Any = None
+        """the compiled statics' record of this contact set
+        (:class:`redundo.law.kernel.records.Contacts`: its tables and these buffers), made at
+        its first least-force solve."""
         self.P: np.ndarray | None = None
         """the least-force objective's P (None until used)."""
         self.diagonal: np.ndarray | None = None
@@ -142,8 +175,11 @@ class ContactLayout:
         """The blocks of the flat buffer *out*, read-only (*out* is made so first: one flag
         for all the arrays of a result that may be handed out again)."""
         out.flags.writeable = False
-        o = self.offsets.tolist()
-        return [out[o[k]:o[k + 1]].reshape(shape) for k, shape in enumerate(self.shapes)]
+        return self.views(out)
+
+    def views(self, out: np.ndarray) -> list[np.ndarray]:
+        """The blocks of the flat buffer *out*, as writeable as *out* is."""
+        return [out[a:b].reshape(shape) for a, b, shape in self._spans]
 
     def points(self, feet_position: np.ndarray, feet_rotation: np.ndarray | None,
                feet_jacobian: np.ndarray) -> ContactPoints:

@@ -55,8 +55,10 @@ The QP goes through **qpsolvers**, the backend a user's choice (``solver``, Prox
 default ``proxqp`` goes instead (``direct``, the default) through ProxSuite's own dense API,
 one reused warm-started problem per contact set, and takes no solver at all where the
 answer is known exactly: the equality-constrained optimum when it is inside every cone, the
-last answer when the QP is bytes-equal (:mod:`redundo.physics.direct`; the arithmetic around
-the solver compiled, :mod:`redundo.law.kernel.statics`; the same answers,
+last answer when the QP is bytes-equal; and, for the least-force objective with a cone active,
+it first solves the QP exactly by an active set whose answer meets every KKT condition,
+ProxSuite only where that gives up (``active_set``; :mod:`redundo.physics.direct`; the
+arithmetic around the solver compiled, :mod:`redundo.law.kernel.statics`; the same answers,
 tests/test_statics_fast.py). Its status is always read: a QP the solver does not solve, or
 whose answer does not satisfy the equilibrium and the cones to 1e-6 M g when checked here,
 is **no static equilibrium** (:attr:`StaticsResult.equilibrium` false, with the solver's
@@ -77,6 +79,7 @@ from ..errors import InputError
 from ..model.robot import Robot
 from ..model.state import Kinematics
 from ..model.terrain import Terrain
+from . import direct
 from .contacts import ContactPoints, contact_points, sole_corners
 from .direct import EXACT, ContactLayout, DirectQP, cone_matrix, equality_optimum, pyramid
 from .efforts import effort_limits, joint_names
@@ -139,6 +142,10 @@ class StaticsParameters:
     """``proxqp`` through ProxSuite's own dense API, one reused warm-started problem per
     contact set (:mod:`redundo.physics.direct`); False: through qpsolvers, like every other
     backend (the same answers, to the solver's tolerance; slower)."""
+    active_set: bool = True
+    """with ``direct`` and the least-force objective, a QP whose cones are active solved first
+    by the exact active set (:func:`redundo.law.kernel.statics.active_set`), ProxSuite only
+    where it gives up; False: ProxSuite for every such QP."""
 
     def __post_init__(self) -> None:
         import qpsolvers
@@ -153,6 +160,9 @@ class StaticsParameters:
             raise InputError(f"force QP objective {self.objective!r}; valid: {list(OBJECTIVES)}")
         if isinstance(self.faces, bool) or not isinstance(self.faces, int) or self.faces < 3:
             raise InputError(f"friction pyramid faces = {self.faces!r}: must be an integer >= 3")
+        for name in ("direct", "active_set"):
+            if not isinstance(getattr(self, name), bool):
+                raise InputError(f"force QP {name} = {getattr(self, name)!r}: must be True or False")
         for name in ("regularisation", "check"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
@@ -223,6 +233,8 @@ class Statics:
         """how many :meth:`at` calls returned the last result of an unchanged QP (module doc)."""
         self.unconstrained = 0
         """how many took the equality-constrained optimum, no cone active (module doc)."""
+        self.active_set = 0
+        """how many, a cone active, took the active set's exact answer (module doc)."""
 
     def describe(self) -> dict[str, object]:
         """The setting, for a run log's header (``statics``)."""
@@ -285,7 +297,19 @@ class Statics:
         around it compiled (:mod:`redundo.law.kernel.statics`)."""
         robot, model, data = self.robot, self.robot.model, self._data
         layout = self._layout(contacts)
-        if kinematics is None:
+        force = self.parameters.objective == "force"
+        if force:  # gravity and the contact feet's kinematics read into the contact set's record
+            record = layout.record if layout.record is not None else self._record(layout)
+            if kinematics is None:
+                layout.generalized[:] = pin.computeGeneralizedGravity(model, data, q)
+                weight = self.weight()
+            else:
+                mass = float(pin.computeTotalMass(model))
+                self._compiled().read_contacts(record, kinematics.com_jacobian, mass,
+                                               kinematics.feet_placement, kinematics.feet_jacobian)
+                weight = mass * self._gravity
+            gravity = layout.generalized
+        elif kinematics is None:
             gravity = pin.computeGeneralizedGravity(model, data, q).copy()
             weight = self.weight()
         else:
@@ -310,31 +334,51 @@ class Statics:
             frames = layout.frames
             placement = np.array([oMf[f].homogeneous for f in frames])
             jacobian = np.array([pin.getFrameJacobian(model, data, f, _LWA) for f in frames])
-        else:  # the contact feet's rows, copied (C-contiguous, as the compiled code takes them)
+            if force:
+                layout.placement[:], layout.jacobian[:] = placement, jacobian
+        elif not force:  # the contact feet's rows, copied (C-contiguous, as the compiled code takes them)
             placement = kinematics.feet_placement[layout.feet]
             jacobian = kinematics.feet_jacobian[layout.feet]
         b = gravity[:nb] / weight
         result: StaticsResult | None = None
-        if self.parameters.objective == "force":
-            if layout.P is None or layout.diagonal is None:
-                layout.diagonal = _force_diagonal(d, n)
-                layout.P = np.diag(layout.diagonal)
+        if force:
+            compiled = self._compiled()
             out = layout.buffer()
-            taken, ratio, worst, use, tz = self._compiled().least_force_statics(
-                gravity, weight, nb, placement, jacobian, layout.slot, layout.local, layout.normal,
-                layout.normals, layout.rows_index, layout.planar, layout.diagonal, layout.directions,
-                layout.mu_face, EXACT, layout.point_foot, layout.contact_feet, self.friction,
-                self._inverse_effort, self._any_effort, out, layout.offsets)
+            taken, ratio, worst, use, tz = compiled.solve_contacts(record, weight, out)
+            failed = None
+            if taken:  # no cone active: the QP's answer (redundo.physics.direct)
+                self.unconstrained += 1
+            else:  # a cone is active: ProxSuite's QP, its answer checked (compiled, into *out*)
+                assert layout.P is not None
+                position, tangent, Jc, *_ = layout.views(out)
+                G = self._layout_cones(layout, ContactPoints(layout.point_foot, position, layout.normals,
+                                                             tangent, Jc.reshape(n, d, nv)))
+                x, found = (compiled.active_set(record, G, weight, out, direct.ACTIVE_SET_PASSES + 2 * len(G),
+                                                direct.ACTIVE_SET_TOLERANCE) if self.parameters.active_set
+                            else (None, False))
+                if found:  # the exact answer (redundo.physics.direct)
+                    self.active_set += 1
+                    status = "solved"
+                else:
+                    x, status = self._direct_qp(layout, layout.P, np.zeros(n * d),
+                                                np.ascontiguousarray(Jc[:, :nb].T), b, G)
+                if x is None:
+                    failed = f"the force QP has no solution ({self.parameters.solver}: {status})"
+                else:
+                    residual, violation, ratio, worst, use, tz = compiled.check_forces(
+                        record, x, G, weight, self.parameters.check, out)
+                    if not (residual <= self.parameters.check and violation <= self.parameters.check):
+                        failed = _check_failed(self.parameters.solver, status, residual, violation)
             position, tangent, Jc, torques, world, forces, cop = layout.blocks(out)  # read-only
             points = ContactPoints(layout.point_foot, position, layout.normals, tangent, Jc.reshape(n, d, nv))
-            if taken:  # no cone active: the QP's answer (redundo.physics.direct); its arrays read-only
-                self.unconstrained += 1
+            if failed is not None:
+                result = _frozen(self._none(contacts, failed, points))
+            else:  # its arrays the blocks of *out*, read-only
                 result = StaticsResult(True, "solved", contacts, forces, torques, ratio,
                                        self.joint_names[worst] if worst >= 0 else None, use, cop, tz, world,
                                        points)
-                layout.last = (*key, result)
-                return result
-            P, c = layout.P, np.zeros(n * d)
+            layout.last = (*key, result)
+            return result
         else:
             points = layout.points_at(placement, jacobian)
             Jc = points.jacobian.reshape(n * d, nv)
@@ -344,21 +388,43 @@ class Statics:
                     and _cone_excess(self._layout_cones(layout, points), x) <= 0.0):
                 self.unconstrained += 1
                 result = self._result(gravity, points, contacts, weight * x, weight, layout)
-        if result is None:  # a cone is active: ProxSuite's QP
-            A = np.ascontiguousarray(Jc[:, :nb].T)
-            G = self._layout_cones(layout, points)
-            if layout.qp is None:
-                layout.qp = DirectQP(n * d, nb, len(G))
-            try:
-                x, status = layout.qp.solve(P, c, A, b, G)
-            except Exception as exc:  # ProxSuite refusing its data: its message is the status
-                layout.qp.reset()
-                x, status = None, f"failed: {exc}"
-            result = self._accept(x, x is not None, status, A, b, G, gravity, weight, points, contacts,
-                                  layout)
+            else:  # a cone is active: ProxSuite's QP
+                A = np.ascontiguousarray(Jc[:, :nb].T)
+                G = self._layout_cones(layout, points)
+                x, status = self._direct_qp(layout, P, c, A, b, G)
+                result = self._accept(x, x is not None, status, A, b, G, gravity, weight, points, contacts,
+                                      layout)
         result = _frozen(result)
         layout.last = (*key, result)
         return result
+
+    def _direct_qp(self, layout: ContactLayout, P: np.ndarray, c: np.ndarray, A: np.ndarray, b: np.ndarray,
+                   G: np.ndarray) -> tuple[np.ndarray | None, str]:
+        """The contact set's ProxSuite problem solved (:class:`~redundo.physics.direct.DirectQP`):
+        x, or None and why."""
+        if layout.qp is None:
+            layout.qp = DirectQP(len(c), len(b), len(G))
+        try:
+            return layout.qp.solve(P, c, A, b, G)
+        except Exception as exc:  # ProxSuite refusing its data: its message is the status
+            layout.qp.reset()
+            return None, f"failed: {exc}"
+
+    def _record(self, layout: ContactLayout) -> object:
+        """The compiled statics' record of *layout* (:class:`redundo.law.kernel.records.Contacts`),
+        made once, with the least-force objective's P."""
+        from ..law.kernel.records import new_contacts
+
+        layout.diagonal = _force_diagonal(layout.dim, layout.n)
+        layout.P = np.diag(layout.diagonal)
+        layout.record = new_contacts(
+            int(self.robot.base_nv), layout.feet.astype(np.int64), layout.rows_index, bool(layout.planar),
+            layout.slot.astype(np.int64), layout.point_foot.astype(np.int64), layout.local,
+            layout.contact_feet.astype(np.int64), layout.normal, layout.normals, layout.diagonal,
+            np.ascontiguousarray(layout.directions, dtype=float), float(layout.mu_face), float(self.friction),
+            EXACT, self._inverse_effort, self._any_effort, self._gravity_vector, layout.offsets,
+            layout.generalized, layout.placement, layout.jacobian)
+        return layout.record
 
     def _compiled(self) -> ModuleType:
         """:mod:`redundo.law.kernel.statics` (imported once: an import statement costs a few
@@ -417,9 +483,8 @@ class Statics:
         residual = float(abs(A @ x - b).max()) if len(b) else 0.0
         violation = float((G @ x).max(initial=0.0))  # h = 0
         if residual > self.parameters.check or violation > self.parameters.check:
-            return self._none(contacts, f"the force QP's answer fails the check ({self.parameters.solver}: "
-                              f"{status}; equilibrium residual {residual:.2e}, cone violation "
-                              f"{violation:.2e} M g)", points)
+            return self._none(contacts, _check_failed(self.parameters.solver, status, residual, violation),
+                              points)
         return self._result(gravity, points, contacts, weight * x, weight, layout)
 
     # ------------------------------------------------------------------ the QP's pieces
@@ -511,6 +576,12 @@ def _status(solution: object) -> str:
     if status is not None:
         return str(getattr(status, "name", status))
     return "solved" if getattr(solution, "found", False) else "not solved"
+
+
+def _check_failed(solver: str, status: str, residual: float, violation: float) -> str:
+    """The status of a solver's answer that fails the check."""
+    return (f"the force QP's answer fails the check ({solver}: {status}; equilibrium residual "
+            f"{residual:.2e}, cone violation {violation:.2e} M g)")
 
 
 def _force_diagonal(dim: int, n: int) -> np.ndarray:

@@ -4,7 +4,11 @@
   a :class:`~redundo.law.controller.Controller` is made (one per controller);
 - :class:`Slot`: one configuration's kinematics read from Pinocchio and everything the
   kernel computes from them (the controller keeps three: the current configuration, a
-  trial, the task-only trial of the step control).
+  trial, the task-only trial of the step control);
+- :class:`Contacts`: one contact set of the statics' force QP
+  (:class:`~redundo.physics.direct.ContactLayout`): its points' layout, the objective's and
+  the cones' tables, and the buffers a configuration's kinematics are read into
+  (:func:`redundo.law.kernel.statics.read_contacts`).
 
 A record is passed to a compiled function as one argument (its dispatch costs the same
 whatever its number of fields); Python keeps its own references to the arrays it holds,
@@ -25,8 +29,9 @@ from typing import Literal
 from numba import njit, types
 from numba.experimental import structref
 
-__all__ = ["Model", "Slot", "MODEL_FIELDS", "SLOT_FIELDS", "new_model", "new_slot", "FAMILIES", "COM",
-           "CHASSIS_COM", "TILT", "HEIGHT", "JOINTS", "INCIDENCE", "TERRAIN", "TRACKING", "TORQUE"]
+__all__ = ["Model", "Slot", "Contacts", "MODEL_FIELDS", "SLOT_FIELDS", "CONTACTS_FIELDS", "new_model",
+           "new_slot", "new_contacts", "FAMILIES", "COM", "CHASSIS_COM", "TILT", "HEIGHT", "JOINTS",
+           "INCIDENCE", "TERRAIN", "TRACKING", "TORQUE"]
 
 FAMILIES = ("com", "chassis_com", "tilt", "height", "joints", "incidence", "terrain", "tracking", "torque")
 COM, CHASSIS_COM, TILT, HEIGHT, JOINTS, INCIDENCE, TERRAIN, TRACKING, TORQUE = range(len(FAMILIES))
@@ -93,12 +98,22 @@ class SlotType(types.StructRef):
         return tuple((name, types.unliteral(typ)) for name, typ in fields)
 
 
+@structref.register
+class ContactsType(types.StructRef):
+    def preprocess_fields(self, fields):  # type: ignore[no-untyped-def]
+        return tuple((name, types.unliteral(typ)) for name, typ in fields)
+
+
 class Model(structref.StructRefProxy):
     """The static tables of one controller (fields: :data:`MODEL_FIELDS`)."""
 
 
 class Slot(structref.StructRefProxy):
     """One configuration's kinematics and evaluation buffers (fields: :data:`SLOT_FIELDS`)."""
+
+
+class Contacts(structref.StructRefProxy):
+    """One contact set of the statics' force QP (fields: :data:`CONTACTS_FIELDS`)."""
 
 
 MODEL_TYPE = ModelType(list(MODEL_FIELDS))
@@ -130,8 +145,34 @@ SLOT_FIELDS: tuple[tuple[str, types.Type], ...] = (
 
 SLOT_TYPE = SlotType(list(SLOT_FIELDS))
 
+CONTACTS_FIELDS: tuple[tuple[str, types.Type], ...] = (
+    # sizes: the base's velocity coordinates, the contact feet (in the contact set's order)
+    # and their indices among all the feet, the points and their force coordinates' world rows
+    ("nb", _I), ("feet", _array(_I, 1)), ("rows", _array(_I, 1)), ("planar", _B),
+    # each point's foot: its slot in the contact feet, its index among all the feet; its
+    # offsets along the sole's two ground tangents; the feet in contact, sorted
+    ("slot", _array(_I, 1)), ("point_foot", _array(_I, 1)), ("local", _array(_F, 2)),
+    ("contact_feet", _array(_I, 1)),
+    # the ground's normal (3,) and in force coordinates per point (n, dim)
+    ("normal", _array(_F, 1)), ("normals", _array(_F, 2)),
+    # the least-force objective's diagonal, the friction pyramid's faces and coefficient,
+    # Coulomb's mu, the equality optimum's largest residual taken as exact
+    ("diagonal", _array(_F, 1)), ("directions", _array(_F, 2)), ("mu_face", _F), ("friction", _F),
+    ("exact", _F),
+    # 1 / e_j of each actuated joint (0: unknown) and whether any is known
+    ("inverse_effort", _array(_F, 1)), ("any_effort", _B),
+    # the model's gravity vector (3,); the output blocks' bounds in the flat buffer
+    ("gravity_vector", _array(_F, 1)), ("offsets", _array(_I, 1)),
+    # read per configuration: gravity's generalized force (nv,), the contact feet's
+    # placements (nc, 4, 4) and LOCAL_WORLD_ALIGNED Jacobians (nc, 6, nv)
+    ("generalized", _array(_F, 1)), ("placement", _array(_F, 3)), ("jacobian", _array(_F, 3)),
+)
+
+CONTACTS_TYPE = ContactsType(list(CONTACTS_FIELDS))
+
 structref.define_boxing(ModelType, Model)
 structref.define_boxing(SlotType, Slot)
+structref.define_boxing(ContactsType, Contacts)
 
 
 @njit(cache=True)
@@ -187,4 +228,20 @@ def new_slot(model, H, jac, com, jcom, joint_origin, joint_jac, base_H, base_jac
     r.JW, r.L, r.null_direction, r.range_gradient, r.X = JW, L, null_direction, range_gradient, X
     r.static_gravity, r.contact_map, r.static_derivative, r.torque_on = (static_gravity, contact_map,
                                                                          static_derivative, torque_on)
+    return r
+
+
+@njit(cache=True)
+def new_contacts(nb, feet, rows, planar, slot, point_foot, local, contact_feet, normal, normals,  # type: ignore[no-untyped-def]  # noqa: E501
+                 diagonal, directions, mu_face, friction, exact, inverse_effort, any_effort, gravity_vector,
+                 offsets, generalized, placement, jacobian):
+    """A :class:`Contacts` record from its fields, in :data:`CONTACTS_FIELDS`' order."""
+    r = structref.new(CONTACTS_TYPE)
+    r.nb, r.feet, r.rows, r.planar = nb, feet, rows, planar
+    r.slot, r.point_foot, r.local, r.contact_feet = slot, point_foot, local, contact_feet
+    r.normal, r.normals = normal, normals
+    r.diagonal, r.directions, r.mu_face, r.friction, r.exact = diagonal, directions, mu_face, friction, exact
+    r.inverse_effort, r.any_effort = inverse_effort, any_effort
+    r.gravity_vector, r.offsets = gravity_vector, offsets
+    r.generalized, r.placement, r.jacobian = generalized, placement, jacobian
     return r

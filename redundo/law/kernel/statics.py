@@ -20,7 +20,13 @@ functions:
 arrays go into one flat buffer the caller makes (:data:`BLOCKS`,
 :meth:`redundo.physics.direct.ContactLayout.buffer`) and hands out read-only: numba's boxing
 of seven new arrays on return cost more than all the arithmetic (about 4 us an array here,
-the arithmetic 7 us).
+the arithmetic 7 us). A contact set's tables are one record
+(:class:`~redundo.law.kernel.records.Contacts`): :func:`read_contacts` reads a
+configuration's kinematics into it (gravity's generalized force from the CoM's Jacobian, the
+contact feet's placements and Jacobians), :func:`solve_contacts` runs
+:func:`least_force_statics` on it, and :func:`check_forces` checks a solver's answer and
+gives its :func:`equilibrium`, when a cone is active (a call with two dozen arguments cost
+about as much as its arithmetic).
 
 tests/test_statics_fast.py holds the statics that use them equal to the qpsolvers path, which
 keeps the NumPy code (:func:`redundo.physics.contacts.contact_points` and
@@ -35,7 +41,7 @@ import numpy as np
 from numba import njit
 
 __all__ = ["contact_points", "contact_points_into", "least_force", "equilibrium", "least_force_statics",
-           "BLOCKS"]
+           "read_contacts", "solve_contacts", "check_forces", "BLOCKS"]
 
 BLOCKS = ("position", "tangent", "jacobian", "torques", "world", "forces", "cop")
 """The blocks of :func:`least_force_statics`' flat output buffer, in order: the points'
@@ -282,3 +288,165 @@ def least_force_statics(gravity, weight, nb, placement, jacobian, slot, local, n
         any_effort, points, weight, _block(out, offsets, 3), _block(out, offsets, 4).reshape((n, 3)),
         _block(out, offsets, 5).reshape(((offsets[6] - offsets[5]) // 3, 3)), _block(out, offsets, 6))
     return True, ratio, worst, use, tz
+
+
+@njit(cache=True)
+def read_contacts(contacts, com_jacobian, mass, feet_placement, feet_jacobian):  # type: ignore[no-untyped-def]
+    """Read a configuration's kinematics into the :class:`~redundo.law.kernel.records.Contacts`
+    record *contacts*: gravity's generalized force g = -M J_com^T gravity (nv,) from the CoM's
+    Jacobian *com_jacobian* (3, nv) and the total *mass*
+    (:func:`redundo.physics.statics.generalized_gravity`), and the contact feet's rows of all
+    the feet's placements *feet_placement* (nfeet, 4, 4) and Jacobians *feet_jacobian*
+    (nfeet, 6, nv)."""
+    g, gravity = contacts.generalized, contacts.gravity_vector
+    w0, w1, w2 = -mass * gravity[0], -mass * gravity[1], -mass * gravity[2]
+    for j in range(g.shape[0]):
+        g[j] = com_jacobian[0, j] * w0 + com_jacobian[1, j] * w1 + com_jacobian[2, j] * w2
+    feet = contacts.feet
+    for c in range(feet.shape[0]):
+        contacts.placement[c] = feet_placement[feet[c]]
+        contacts.jacobian[c] = feet_jacobian[feet[c]]
+
+
+@njit(cache=True)
+def solve_contacts(contacts, weight, out):  # type: ignore[no-untyped-def]
+    """:func:`least_force_statics` of the kinematics read into *contacts* (:func:`read_contacts`,
+    or written there by the caller) for the weight M g *weight* [N], into the flat buffer *out*."""
+    c = contacts
+    return least_force_statics(c.generalized, weight, c.nb, c.placement, c.jacobian, c.slot, c.local,
+                               c.normal, c.normals, c.rows, c.planar, c.diagonal, c.directions, c.mu_face,
+                               c.exact, c.point_foot, c.contact_feet, c.friction, c.inverse_effort,
+                               c.any_effort, out, c.offsets)
+
+
+@njit(cache=True)
+def check_forces(contacts, x, G, weight, check, out):  # type: ignore[no-untyped-def]
+    """A solver's answer *x* (n dim,: the points' forces in units of M g) of the force QP whose
+    points :func:`solve_contacts` wrote into *out*: its equilibrium residual max |A x - b|
+    (A = (J_c^T)_b, b = g_b / (M g)) and its cones' largest row max(G x, 0); when both are
+    at most *check*, :func:`equilibrium` of its forces M g x into *out*'s blocks. Returns
+    (residual, violation, and equilibrium's ratio, worst, use and tz: zero when not checked)."""
+    offsets, nb, g = contacts.offsets, contacts.nb, contacts.generalized
+    n, d, nv = contacts.slot.shape[0], contacts.rows.shape[0], g.shape[0]
+    point_jacobian = _block(out, offsets, 2).reshape((n * d, nv))
+    residual = 0.0
+    for i in range(nb):
+        acc = 0.0
+        for r in range(n * d):
+            acc += point_jacobian[r, i] * x[r]
+        residual = max(residual, abs(acc - g[i] / weight))
+    violation = 0.0
+    for k in range(G.shape[0]):
+        acc = 0.0
+        for r in range(G.shape[1]):
+            acc += G[k, r] * x[r]
+        violation = max(violation, acc)
+    if not (residual <= check and violation <= check):
+        return residual, violation, 0.0, -1, 0.0, 0.0
+    f = np.empty(n * d)
+    for r in range(n * d):
+        f[r] = weight * x[r]
+    c = contacts
+    ratio, worst, use, tz = equilibrium(
+        g, nb, point_jacobian, f, c.rows, c.point_foot, c.contact_feet, c.normal, c.friction,
+        c.inverse_effort, c.any_effort, _block(out, offsets, 0).reshape((n, 3)), weight,
+        _block(out, offsets, 3), _block(out, offsets, 4).reshape((n, 3)),
+        _block(out, offsets, 5).reshape(((offsets[6] - offsets[5]) // 3, 3)), _block(out, offsets, 6))
+    return residual, violation, ratio, worst, use, tz
+
+
+@njit(cache=True)
+def active_set(contacts, G, weight, out, max_iterations, tolerance):  # type: ignore[no-untyped-def]
+    """The least-force QP min 1/2 x^T P x s.t. A x = b, G x <= 0 (P = diag(contacts.diagonal),
+    A = (J_c^T)_b of the points :func:`solve_contacts` wrote into *out*, b = g_b / (M g)),
+    solved exactly by an active set: each pass solves the equality-constrained problem of A and
+    the working set's rows of G (their normal equations by Cholesky), then drops the row of the
+    most negative multiplier, else adds the most violated row, else stops: the answer then
+    satisfies every KKT condition to *tolerance* (A x = b and its working rows by construction,
+    G x <= *tolerance*, the multipliers >= -*tolerance*), which for this strictly convex QP makes
+    it the one minimiser. Returns (x (n dim,), whether it was found: False after
+    *max_iterations* passes, on a singular system, or where the answer's equilibrium residual
+    exceeds ``contacts.exact`` or a row (a working one, near a singular system) exceeds
+    *tolerance*: an infeasible QP ends so; the caller's general solver then takes over)."""
+    offsets, nb, g, diagonal = contacts.offsets, contacts.nb, contacts.generalized, contacts.diagonal
+    n, d, nv = contacts.slot.shape[0], contacts.rows.shape[0], g.shape[0]
+    point_jacobian = _block(out, offsets, 2).reshape((n * d, nv))
+    m, rows = n * d, G.shape[0]
+    E = np.empty((nb + rows, m))  # A, then the working rows of G
+    for i in range(nb):
+        for r in range(m):
+            E[i, r] = point_jacobian[r, i]
+    working = np.empty(rows, dtype=np.int64)
+    active = np.zeros(rows, dtype=np.bool_)
+    k = 0
+    x = np.zeros(m)
+    S = np.empty((nb + rows, nb + rows))
+    y = np.empty(nb + rows)
+    for _ in range(max_iterations):
+        size = nb + k
+        for i in range(size):  # S = E P^-1 E^T, lower triangle
+            for j in range(i + 1):
+                acc = 0.0
+                for r in range(m):
+                    acc += E[i, r] * E[j, r] / diagonal[r]
+                S[i, j] = acc
+        for j in range(size):  # Cholesky, in place (a pivot not clearly positive: singular)
+            acc = S[j, j]
+            for p in range(j):
+                acc -= S[j, p] * S[j, p]
+            if not acc > 1e-14 * max(1.0, abs(S[j, j])):
+                return x, False
+            S[j, j] = math.sqrt(acc)
+            for i in range(j + 1, size):
+                acc = S[i, j]
+                for p in range(j):
+                    acc -= S[i, p] * S[j, p]
+                S[i, j] = acc / S[j, j]
+        for i in range(size):  # S y = (b, 0)
+            acc = g[i] / weight if i < nb else 0.0
+            for p in range(i):
+                acc -= S[i, p] * y[p]
+            y[i] = acc / S[i, i]
+        for i in range(size - 1, -1, -1):
+            acc = y[i]
+            for p in range(i + 1, size):
+                acc -= S[p, i] * y[p]
+            y[i] = acc / S[i, i]
+        for r in range(m):  # x = P^-1 E^T y
+            acc = 0.0
+            for i in range(size):
+                acc += E[i, r] * y[i]
+            x[r] = acc / diagonal[r]
+        # the working rows' multipliers are -y (P x + A^T nu + G_W^T lambda = 0, y = -(nu, lambda))
+        drop, lowest = -1, -tolerance
+        for w in range(k):
+            if -y[nb + w] < lowest:
+                drop, lowest = w, -y[nb + w]
+        if drop >= 0:
+            active[working[drop]] = False
+            for w in range(drop, k - 1):
+                working[w] = working[w + 1]
+                E[nb + w] = E[nb + w + 1]
+            k -= 1
+            continue
+        add, largest, excess = -1, tolerance, -math.inf
+        for row in range(rows):
+            acc = 0.0
+            for r in range(m):
+                acc += G[row, r] * x[r]
+            excess = max(excess, acc)
+            if not active[row] and acc > largest:
+                add, largest = row, acc
+        if add < 0:  # a KKT point, if its equations were solved (not so near a singular system)
+            residual = 0.0
+            for i in range(nb):
+                acc = -g[i] / weight
+                for r in range(m):
+                    acc += E[i, r] * x[r]
+                residual = max(residual, abs(acc))
+            return x, residual <= contacts.exact and excess <= tolerance
+        active[add] = True
+        working[k] = add
+        E[nb + k] = G[add]
+        k += 1
+    return x, False
