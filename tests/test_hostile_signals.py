@@ -209,8 +209,10 @@ GRID = """
     [grid]
     link_length = [0.2, 0.21, 0.22, 0.23, 0.24, 0.25, 0.26, 0.27]
     [scenario]
-    steps = 400
+    steps = 2000
 """
+# 2000 steps a row: with 400 the SIGTERM-1-job case failed once in a loaded two-worker run after
+# the statics got faster (rows that short leave little time between the second row and the last)
 
 
 @pytest.mark.slow  # a sweep interrupted, then resumed

@@ -305,7 +305,7 @@ class Statics:
                 weight = self.weight()
             else:
                 mass = float(pin.computeTotalMass(model))
-                self._compiled().read_contacts(record, kinematics.com_jacobian, mass,
+                (self._kernel or self._compiled()).read_contacts(record, kinematics.com_jacobian, mass,
                                                kinematics.feet_placement, kinematics.feet_jacobian)
                 weight = mass * self._gravity
             gravity = layout.generalized
@@ -339,10 +339,9 @@ class Statics:
         elif not force:  # the contact feet's rows, copied (C-contiguous, as the compiled code takes them)
             placement = kinematics.feet_placement[layout.feet]
             jacobian = kinematics.feet_jacobian[layout.feet]
-        b = gravity[:nb] / weight
         result: StaticsResult | None = None
         if force:
-            compiled = self._compiled()
+            compiled = self._kernel or self._compiled()
             out = layout.buffer()
             taken, ratio, worst, use, tz = compiled.solve_contacts(record, weight, out)
             failed = None
@@ -361,7 +360,7 @@ class Statics:
                     status = "solved"
                 else:
                     x, status = self._direct_qp(layout, layout.P, np.zeros(n * d),
-                                                np.ascontiguousarray(Jc[:, :nb].T), b, G)
+                                                np.ascontiguousarray(Jc[:, :nb].T), gravity[:nb] / weight, G)
                 if x is None:
                     failed = f"the force QP has no solution ({self.parameters.solver}: {status})"
                 else:
@@ -380,6 +379,7 @@ class Statics:
             layout.last = (*key, result)
             return result
         else:
+            b = gravity[:nb] / weight
             points = layout.points_at(placement, jacobian)
             Jc = points.jacobian.reshape(n * d, nv)
             P, c = self._objective(Jc[:, nb:].T, gravity[nb:], weight, points)

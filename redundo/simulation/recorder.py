@@ -325,11 +325,11 @@ class Recorder:
 def _first_not_finite(before: Readout, step: ControlStep, margins: dict[str, float]) -> str | None:
     """The first value of a step's entry that is not finite (``"name = value"``), or None."""
     finite = math.isfinite
-    if (finite(step.feet_error) and finite(step.null_gradient) and finite(step.zeta)
-            and finite(before.height) and all(map(finite, margins.values()))
-            and all(map(finite, before.com.tolist())) and all(map(finite, before.tilt.tolist()))
-            and all(map(finite, before.terms.tolist()))):
-        return None  # the usual case, in about 2 microseconds
+    # a sum is finite only where every value is (NaN and the infinities carry through it);
+    # one of finite values that overflows is looked at value by value below
+    if finite(step.feet_error + step.null_gradient + step.zeta + before.height + sum(margins.values())
+              + sum(before.com.tolist()) + sum(before.tilt.tolist()) + sum(before.terms.tolist())):
+        return None  # the usual case, in about a microsecond
     scalars = {"feet_error": step.feet_error, "null_gradient": step.null_gradient, "zeta": step.zeta,
                "height": before.height, **margins}
     for key, value in scalars.items():
@@ -338,7 +338,7 @@ def _first_not_finite(before: Readout, step: ControlStep, margins: dict[str, flo
     for key, array in (("com", before.com), ("tilt", before.tilt), ("penalty", before.terms)):
         if not all(map(finite, np.asarray(array).tolist())):
             return f"{key} = {np.asarray(array).tolist()}"
-    return None  # pragma: no cover - one of the above is not finite
+    return None  # every value finite, their sum overflowed
 
 
 def _copy(readout: Readout) -> Readout:
