@@ -172,6 +172,38 @@ def test_an_active_cone_is_solved_exactly_by_the_active_set(request, name):
     assert proxsuite_only.active_set == 0 and solved > fast.active_set
 
 
+@pytest.mark.parametrize("name", ["biped", "solo12"])
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_the_active_set_s_answer_is_the_qp_s_everywhere(request, name, data):
+    # (of such draws about 40 % have an equilibrium, 3-8 % an active cone)
+    """At random joint angles (the contact points anywhere: a CoM over one corner, beside the
+    soles, feet at other heights) on a random contact set, on level ground or a slope with a
+    random friction: whenever the default statics finds an equilibrium, its forces meet the KKT
+    conditions of the force QP (the equilibrium to 1e-10 M g, the cones to 1e-12 M g, an
+    objective no larger than ProxSuite's); it finds one exactly where ProxSuite does, with the
+    same forces to the QP's tolerance."""
+    robot: Robot = request.getfixturevalue(name)
+    names = robot.spec.foot_names
+    u = data.draw(arrays(float, len(robot.actuated_q), elements=st.floats(0.05, 0.95)), label="u")
+    q = stance(robot).copy()
+    q[robot.actuated_q] = robot.joint_lower + u * (robot.joint_upper - robot.joint_lower)
+    subset = data.draw(st.lists(st.sampled_from(names), min_size=1, max_size=len(names), unique=True),
+                       label="contacts")
+    slope = data.draw(st.sampled_from([0.0, math.radians(10.0)]), label="slope")
+    mu = data.draw(st.floats(0.05, 1.0), label="mu")
+    terrain = Terrain.inclined(slope) if slope else Terrain()
+    fast = Statics(robot, terrain, StaticsParameters(friction=mu))
+    proxsuite_only = Statics(robot, terrain, StaticsParameters(friction=mu, active_set=False))
+    a, b = fast.at(q, tuple(subset)), proxsuite_only.at(q, tuple(subset))
+    assert a.equilibrium == b.equilibrium, (a.status, b.status)
+    if a.equilibrium:
+        assert_same(b, a, fast)
+        residual, excess, objective = kkt_excess(a, fast, q)
+        assert residual <= 1e-10 and excess <= 1e-12, (residual, excess)
+        assert objective <= kkt_excess(b, fast, q)[2] + 1e-9
+
+
 def test_the_active_set_gives_way_to_proxsuite(monkeypatch, biped, biped_prep):
     """With no pass allowed, every QP with an active cone goes to ProxSuite: the same answers."""
     from redundo.physics import direct

@@ -186,16 +186,27 @@ class RecedingHorizon:
 
     # ---------------------------------------------------------------- the horizon
     def calibrate(self, window: int = 30, ticks: int = 5) -> int:
-        """The default horizon: time *ticks* plans of a *window*-sample horizon from the settled
-        configuration (K iterations each, as a run's) and take the N whose plan fits what the
-        inner steps leave of the tick budget at that cost per sample."""
+        """The default horizon: time *ticks* plans of a *window*-sample horizon as a run makes
+        them (K iterations each; the first from the settled configuration, each next one a
+        sample on, from the last plan's next configuration, warm started from it), and take the
+        N whose plan fits what the inner steps leave of the tick budget at that cost per sample.
+        (Plans repeated from the settled configuration, with no warm start, stopped after 7
+        evaluations on Solo-12's crawl where a run's ticks make 9 or 10: their cost per sample
+        was 0.37 ms against 0.44-0.47 ms along the plan, and the default horizon's ticks then
+        ran over the budget.)"""
         p = self.parameters
         n = min(window, self.samples - 1)
         saved, self.horizon = getattr(self, "horizon", n), n
         self.plan(0, self.settled)  # compiled or loaded before it is timed
+        self._previous = None
         times = []
-        for _ in range(ticks):
-            self._previous = None
+        q = self.settled
+        for first in range(min(ticks + 1, self.samples - 1)):
+            start = time.perf_counter()
+            q = self.plan(first, q)[1]
+            if first > 0:  # the first plan has no warm start, unlike a run's ticks
+                times.append((time.perf_counter() - start) / n)
+        if not times:  # a trajectory of two samples: the one plan there is
             start = time.perf_counter()
             self.plan(0, self.settled)
             times.append((time.perf_counter() - start) / n)
