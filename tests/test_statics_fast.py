@@ -126,8 +126,14 @@ def test_a_slope(biped, mu):
 
 # ---------------------------------------------------------------- the exact active set
 def kkt_excess(result: StaticsResult, statics: Statics, q: np.ndarray) -> tuple[float, float, float]:
-    """(max |A x - b|, max(G x), 1/2 x^T P x) of *result*'s point forces x (units of M g) in
-    the least-force QP at *q*: its equilibrium residual, its largest cone row, its objective."""
+    """(max |A x - b|, max(G x), stationarity) of *result*'s point forces x (units of M g) in
+    the least-force QP at *q*: its equilibrium residual, its largest cone row, and how far P x
+    is from the cone of the constraints' normals at x: the least
+    |P x + A^T nu + G_W^T lambda| over nu free and lambda >= 0 (scipy's non-negative least
+    squares; G_W the rows within 1e-9 of their bound): zero, to rounding, exactly where x is the
+    QP's minimiser. Independent of how the statics solved it."""
+    from scipy.optimize import nnls
+
     robot, weight, points = statics.robot, statics.weight(), result.points
     assert points is not None
     n, d, nb = len(points), points.dim, robot.base_nv
@@ -135,8 +141,10 @@ def kkt_excess(result: StaticsResult, statics: Statics, q: np.ndarray) -> tuple[
     A = points.jacobian.reshape(n * d, robot.nv)[:, :nb].T
     b = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), q)[:nb] / weight
     G = statics._cones(points)
-    diagonal = np.tile([*[101.0] * (d - 1), 1.0], n)
-    return float(np.abs(A @ x - b).max()), float((G @ x).max()), 0.5 * float(x @ (diagonal * x))
+    Px = np.tile([*[101.0] * (d - 1), 1.0], n) * x
+    working = G[G @ x >= -1e-9]
+    _, stationarity = nnls(np.hstack([A.T, -A.T, working.T]), -Px)
+    return float(np.abs(A @ x - b).max()), float((G @ x).max()), float(stationarity)
 
 
 @pytest.mark.parametrize("name", ["biped", "solo12", "talos"])
@@ -144,10 +152,11 @@ def test_an_active_cone_is_solved_exactly_by_the_active_set(request, name):
     """Where a cone is active (step-prep moving the CoM over one sole: the other sole's
     corners would pull; on each sole alone, on Solo-12's sets of three feet), and on contact
     sets with no equilibrium (where the active set gives way to ProxSuite), the default
-    statics takes the exact active set, ProxSuite never (``active_set`` counts each). Its
-    answer meets the KKT conditions: the equilibrium to 1e-10 M g, every cone row <= 1e-12 M g,
-    and an objective no larger than ProxSuite's (whose answer is feasible to its 1e-9); the
-    same statics as ProxSuite's (active_set=False) and as qpsolvers' to the QP's tolerance."""
+    statics takes the exact active set, ProxSuite never where there is an equilibrium
+    (``active_set`` and ``proxsuite`` count each). Its answer meets the KKT conditions, checked
+    independently (:func:`kkt_excess`): the equilibrium to 1e-10 M g, every cone row <= 1e-12
+    M g, stationarity with non-negative multipliers to 1e-9; the same statics as ProxSuite's
+    (active_set=False) and as qpsolvers' to the QP's tolerance."""
     robot: Robot = request.getfixturevalue(name)
     names = robot.spec.foot_names
     prep = ([np.array(s["q"]) for s in step_prep(robot).steps] if name != "talos"
@@ -160,14 +169,16 @@ def test_an_active_cone_is_solved_exactly_by_the_active_set(request, name):
     sets = [tuple(names)] + [tuple(n for n in names if n != lifted) for lifted in names]
     for q in prep:
         for contacts in sets:
+            before = fast.proxsuite
             a, b, c = fast.at(q, contacts), proxsuite_only.at(q, contacts), slow.at(q, contacts)
             assert_same(c, a, slow)
             assert_same(b, a, slow)
             if a.equilibrium:
+                assert fast.proxsuite == before, "an equilibrium ProxSuite found, not the active set"
                 solved += 1
-                residual, excess, objective = kkt_excess(a, fast, q)
-                assert residual <= 1e-10 and excess <= 1e-12, (residual, excess)
-                assert objective <= kkt_excess(b, fast, q)[2] + 1e-9
+                residual, excess, stationarity = kkt_excess(a, fast, q)
+                assert residual <= 1e-10 and excess <= 1e-12 and stationarity <= 1e-9, (
+                    residual, excess, stationarity)
     assert fast.active_set >= 3, f"{fast.active_set} QPs with an active cone: the active set is not tested"
     assert proxsuite_only.active_set == 0 and solved > fast.active_set
 
@@ -176,13 +187,14 @@ def test_an_active_cone_is_solved_exactly_by_the_active_set(request, name):
 @settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_the_active_set_s_answer_is_the_qp_s_everywhere(request, name, data):
-    # (of such draws about 40 % have an equilibrium, 3-8 % an active cone)
     """At random joint angles (the contact points anywhere: a CoM over one corner, beside the
     soles, feet at other heights) on a random contact set, on level ground or a slope with a
     random friction: whenever the default statics finds an equilibrium, its forces meet the KKT
-    conditions of the force QP (the equilibrium to 1e-10 M g, the cones to 1e-12 M g, an
-    objective no larger than ProxSuite's); it finds one exactly where ProxSuite does, with the
-    same forces to the QP's tolerance."""
+    conditions of the force QP (:func:`kkt_excess`: the equilibrium to 1e-10 M g, the cones to
+    1e-12 M g, stationarity to 1e-9); it finds one exactly where ProxSuite does, with the same
+    forces to the QP's tolerance. (Of such draws about 40 % have an equilibrium, 3-8 % an active
+    cone.) An objective compared with ProxSuite's would prove nothing: its answer, feasible to
+    1e-9 only, may cost less than the minimiser (by 2.3e-9 in one draw)."""
     robot: Robot = request.getfixturevalue(name)
     names = robot.spec.foot_names
     u = data.draw(arrays(float, len(robot.actuated_q), elements=st.floats(0.05, 0.95)), label="u")
@@ -199,9 +211,9 @@ def test_the_active_set_s_answer_is_the_qp_s_everywhere(request, name, data):
     assert a.equilibrium == b.equilibrium, (a.status, b.status)
     if a.equilibrium:
         assert_same(b, a, fast)
-        residual, excess, objective = kkt_excess(a, fast, q)
-        assert residual <= 1e-10 and excess <= 1e-12, (residual, excess)
-        assert objective <= kkt_excess(b, fast, q)[2] + 1e-9
+        residual, excess, stationarity = kkt_excess(a, fast, q)
+        assert residual <= 1e-10 and excess <= 1e-12 and stationarity <= 1e-9, (
+            residual, excess, stationarity)
 
 
 def test_the_active_set_gives_way_to_proxsuite(monkeypatch, biped, biped_prep):
@@ -213,6 +225,41 @@ def test_the_active_set_gives_way_to_proxsuite(monkeypatch, biped, biped_prep):
     for q in biped_prep[::10]:
         assert_same(slow.at(q, ("left", "right")), fast.at(q, ("left", "right")), slow)
     assert fast.active_set == 0 and fast.unconstrained < len(biped_prep[::10])
+
+
+@pytest.mark.parametrize("direct", [True, False])
+def test_a_configuration_that_is_not_finite_or_of_another_size_is_refused(biped, direct):
+    """(Before, a NaN configuration came back as an equilibrium with NaN forces on the fast path;
+    with NaN-safe checks alone it spent 40 s in ProxSuite's iterations, on either path.)"""
+    from redundo.errors import InputError
+
+    statics = Statics(biped, parameters=StaticsParameters(direct=direct))
+    q = stance(biped).copy()
+    q[2] = np.nan
+    with pytest.raises(InputError, match=r"(?s)statics' configuration .*non-finite entries \(at \[2\]\)"):
+        statics.at(q, ("left", "right"))
+    with pytest.raises(InputError, match=r"statics' configuration has shape \(3,\); this robot needs \(9,\)"):
+        statics.at(np.zeros(3), ("left", "right"))
+    assert statics.at(list(stance(biped)), ("left", "right")).equilibrium  # a list is a configuration too
+
+
+def test_the_compiled_checks_let_no_nan_through():
+    """numba's max(0.0, nan) is 0.0: the compiled statics' residuals and cone excesses take the
+    larger value with a NaN winning, so that a NaN fails every check."""
+    from redundo.law.kernel import statics as compiled
+
+    nan = float("nan")
+    assert math.isnan(compiled._worse(0.0, nan)) and math.isnan(compiled._worse(nan, 1.0))
+    assert compiled._worse(1.0, 2.0) == 2.0 and compiled._worse(2.0, 1.0) == 2.0
+
+
+@pytest.mark.parametrize("objective", ["force", "effort"])
+@pytest.mark.parametrize("direct", [True, False])
+def test_no_foot_on_the_ground_is_no_equilibrium(solo12, objective, direct):
+    result = Statics(solo12, parameters=StaticsParameters(objective=objective, direct=direct)).at(
+        stance(solo12), ())
+    assert (result.equilibrium, result.status) == (False, "no foot on the ground")
+    assert result.forces.shape == (4, 3) and not np.any(result.forces)
 
 
 def test_active_set_is_a_flag(biped):

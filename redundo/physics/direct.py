@@ -31,12 +31,14 @@ linear term) a QP whose equality-constrained optimum leaves a cone (a corner tha
 a sole at its friction limit) goes first to an active set
 (:func:`redundo.law.kernel.statics.active_set`): each pass solves the problem with the
 equilibrium and a working set of cone rows as equalities, drops the row of the most negative
-multiplier or adds the most violated row. It stops where no multiplier is below -1e-12 and
-no cone row above 1e-12 (:data:`ACTIVE_SET_TOLERANCE`): every KKT condition of the convex QP
-holds, so its answer is the QP's one minimiser, to rounding (ProxSuite's warm-started answers
+multiplier or adds the most violated row. It stops where no multiplier is below -1e-12, no
+cone row above 1e-12 and no working row below -1e-12 (:data:`ACTIVE_SET_TOLERANCE`), and its
+answer is taken where the equilibrium also holds to :data:`EXACT` (1e-10): every KKT condition
+of the convex QP holds, so its answer is the QP's one minimiser, to rounding (ProxSuite's warm-started answers
 differ from it by up to 2e-7 M g on the walk, daqp's dual active set by 1e-9 M g). Where it
-gives up (a singular system: dependent rows, a single point in 3D; more than
-:data:`ACTIVE_SET_PASSES` + 2 passes a row) ProxSuite solves the QP. On the walk (``simulate walk
+gives up (a singular system: dependent rows, a single point in 3D; a check that fails, an
+infeasible QP among them; more than :data:`ACTIVE_SET_PASSES` + 2 passes a row) ProxSuite solves
+the QP. On the walk (``simulate walk
 --strides 6``) all 3090 QPs with an active cone took it, each about 50 us faster than through
 ProxSuite (the statics' 13 011 calls 36 -> 24 us on average).
 
@@ -200,7 +202,7 @@ class ContactLayout:
         position, tangent, jacobian = compiled.contact_points(placement, feet_jacobian, self.slot, self.local,
                                                               self.normal, self.rows_index, self.planar)
         return ContactPoints(self.point_foot, position, self.normals, tangent,
-                             jacobian.reshape(self.n, self.dim, -1))
+                             jacobian.reshape(self.n, self.dim, feet_jacobian.shape[2]))
 
 
 class DirectQP:

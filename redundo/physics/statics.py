@@ -235,6 +235,8 @@ class Statics:
         """how many took the equality-constrained optimum, no cone active (module doc)."""
         self.active_set = 0
         """how many, a cone active, took the active set's exact answer (module doc)."""
+        self.proxsuite = 0
+        """how many went to ProxSuite's dense problem (``direct``)."""
 
     def describe(self) -> dict[str, object]:
         """The setting, for a run log's header (``statics``)."""
@@ -254,13 +256,20 @@ class Statics:
         generalized force coming from the CoM Jacobian (:func:`generalized_gravity`). Used
         only when they are of this very *q* (the same array) on this statics' model (the
         same object), else ignored; the same answers to rounding (tests/test_statics_fast.py).
+
+        A *q* of another size or with a value that is not finite is refused (InputError).
         """
+        name = "the statics' configuration"
+        array = (q if isinstance(q, np.ndarray) and q.dtype == np.float64
+                 else self.robot.check_configuration(q, name))
+        if array.shape != (self.robot.nq,) or not math.isfinite(float(array.sum())):
+            self.robot.check_configuration(array, name)  # raises (unless a sum of finite values overflowed)
         if self._direct:
             if kinematics is not None and (kinematics.q is not q or kinematics.model is not self.robot.model):
                 kinematics = None
-            return self._at_direct(np.asarray(q, dtype=float), tuple(contacts), kinematics)
+            return self._at_direct(array, tuple(contacts), kinematics)
         robot, model, data = self.robot, self.robot.model, self._data
-        q = np.asarray(q, dtype=float)
+        q = array
         pin.computeJointJacobians(model, data, q)
         pin.updateFramePlacements(model, data)
         gravity = np.array(pin.computeGeneralizedGravity(model, data, q))
@@ -404,6 +413,7 @@ class Statics:
         x, or None and why."""
         if layout.qp is None:
             layout.qp = DirectQP(len(c), len(b), len(G))
+        self.proxsuite += 1
         try:
             return layout.qp.solve(P, c, A, b, G)
         except Exception as exc:  # ProxSuite refusing its data: its message is the status

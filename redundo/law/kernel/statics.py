@@ -50,6 +50,13 @@ positions (n, 3), tangents (n, dim - 1, dim), Jacobians (n dim, nv), then the to
 
 
 @njit(cache=True)
+def _worse(worst, value):  # type: ignore[no-untyped-def]
+    """max(worst, value) with a NaN winning (numba's max drops a NaN: a NaN residual would pass
+    a check as zero)."""
+    return value if (value > worst or value != value) else worst
+
+
+@njit(cache=True)
 def contact_points(placement, jacobian, slot, local, normal, rows, planar):  # type: ignore[no-untyped-def]
     """The contact points of feet at world *placement* (nc, 4, 4: homogeneous, the rotation
     unread when *planar*) and LOCAL_WORLD_ALIGNED *jacobian* (nc, 6, nv): each point's foot *slot*
@@ -168,14 +175,14 @@ def least_force(point_jacobian, nb, b, diagonal, normal, tangent, directions, mu
         acc = -b[i]
         for r in range(m):
             acc += point_jacobian[r, i] * x[r]
-        residual = max(residual, abs(acc))
+        residual = _worse(residual, abs(acc))
     d = normal.shape[1]
     excess = -math.inf
     for p in range(normal.shape[0]):
         pushing = 0.0
         for i in range(d):
             pushing += normal[p, i] * x[p * d + i]
-        excess = max(excess, -pushing)
+        excess = _worse(excess, -pushing)
         for face in range(directions.shape[0]):
             along = -mu_face * pushing
             for t in range(d - 1):
@@ -183,7 +190,7 @@ def least_force(point_jacobian, nb, b, diagonal, normal, tangent, directions, mu
                 for i in range(d):
                     slide += tangent[p, t, i] * x[p * d + i]
                 along += directions[face, t] * slide
-            excess = max(excess, along)
+            excess = _worse(excess, along)
     return x, True, residual, excess
 
 
@@ -279,7 +286,7 @@ def least_force_statics(gravity, weight, nb, placement, jacobian, slot, local, n
         b[i] = gravity[i] / weight
     x, regular, residual, excess = least_force(point_jacobian, nb, b, diagonal, normals, tangent, directions,
                                                mu_face)
-    if not (regular and residual <= exact and excess <= 0.0):  # residual NaN: not taken
+    if not (regular and residual <= exact and excess <= 0.0):  # a NaN residual or excess: not taken
         return False, 0.0, -1, 0.0, 0.0
     for r in range(x.shape[0]):
         x[r] *= weight
@@ -334,13 +341,13 @@ def check_forces(contacts, x, G, weight, check, out):  # type: ignore[no-untyped
         acc = 0.0
         for r in range(n * d):
             acc += point_jacobian[r, i] * x[r]
-        residual = max(residual, abs(acc - g[i] / weight))
+        residual = _worse(residual, abs(acc - g[i] / weight))
     violation = 0.0
     for k in range(G.shape[0]):
         acc = 0.0
         for r in range(G.shape[1]):
             acc += G[k, r] * x[r]
-        violation = max(violation, acc)
+        violation = _worse(violation, acc)
     if not (residual <= check and violation <= check):
         return residual, violation, 0.0, -1, 0.0, 0.0
     f = np.empty(n * d)
@@ -361,13 +368,14 @@ def active_set(contacts, G, weight, out, max_iterations, tolerance):  # type: ig
     A = (J_c^T)_b of the points :func:`solve_contacts` wrote into *out*, b = g_b / (M g)),
     solved exactly by an active set: each pass solves the equality-constrained problem of A and
     the working set's rows of G (their normal equations by Cholesky), then drops the row of the
-    most negative multiplier, else adds the most violated row, else stops: the answer then
-    satisfies every KKT condition to *tolerance* (A x = b and its working rows by construction,
-    G x <= *tolerance*, the multipliers >= -*tolerance*), which for this strictly convex QP makes
-    it the one minimiser. Returns (x (n dim,), whether it was found: False after
-    *max_iterations* passes, on a singular system, or where the answer's equilibrium residual
-    exceeds ``contacts.exact`` or a row (a working one, near a singular system) exceeds
-    *tolerance*: an infeasible QP ends so; the caller's general solver then takes over)."""
+    most negative multiplier, else adds the most violated row, else stops. The answer is
+    accepted where every KKT condition holds, checked: stationarity by construction (x = P^-1
+    E^T y), the multipliers of the working rows >= -*tolerance*, every row of G x <= *tolerance*
+    and each working row within *tolerance* of its bound (complementarity), the equilibrium
+    max |A x - b| <= ``contacts.exact``; for this strictly convex QP that makes it the one
+    minimiser. Returns (x (n dim,), whether it was found: False after *max_iterations* passes,
+    on a singular system, where a check fails (a system solved near its singularity; a NaN
+    fails every check) or the QP is infeasible; the caller's general solver then takes over)."""
     offsets, nb, g, diagonal = contacts.offsets, contacts.nb, contacts.generalized, contacts.diagonal
     n, d, nv = contacts.slot.shape[0], contacts.rows.shape[0], g.shape[0]
     point_jacobian = _block(out, offsets, 2).reshape((n * d, nv))
@@ -429,12 +437,14 @@ def active_set(contacts, G, weight, out, max_iterations, tolerance):  # type: ig
                 E[nb + w] = E[nb + w + 1]
             k -= 1
             continue
-        add, largest, excess = -1, tolerance, -math.inf
+        add, largest, excess, slack = -1, tolerance, -math.inf, True
         for row in range(rows):
             acc = 0.0
             for r in range(m):
                 acc += G[row, r] * x[r]
-            excess = max(excess, acc)
+            excess = _worse(excess, acc)
+            if active[row] and not acc >= -tolerance:  # a working row left its bound
+                slack = False
             if not active[row] and acc > largest:
                 add, largest = row, acc
         if add < 0:  # a KKT point, if its equations were solved (not so near a singular system)
@@ -443,8 +453,8 @@ def active_set(contacts, G, weight, out, max_iterations, tolerance):  # type: ig
                 acc = -g[i] / weight
                 for r in range(m):
                     acc += E[i, r] * x[r]
-                residual = max(residual, abs(acc))
-            return x, residual <= contacts.exact and excess <= tolerance
+                residual = _worse(residual, abs(acc))
+            return x, residual <= contacts.exact and excess <= tolerance and slack
         active[add] = True
         working[k] = add
         E[nb + k] = G[add]
