@@ -260,9 +260,9 @@ class Statics:
         A *q* of another size or with a value that is not finite is refused (InputError).
         """
         name = "the statics' configuration"
-        array = (q if isinstance(q, np.ndarray) and q.dtype == np.float64
+        array = (q if isinstance(q, np.ndarray) and q.dtype.char == "d"
                  else self.robot.check_configuration(q, name))
-        if array.shape != (self.robot.nq,) or not math.isfinite(float(array.sum())):
+        if array.shape != (self.robot.nq,) or not math.isfinite(sum(array.tolist())):  # in half a microsecond
             self.robot.check_configuration(array, name)  # raises (unless a sum of finite values overflowed)
         if self._direct:
             if kinematics is not None and (kinematics.q is not q or kinematics.model is not self.robot.model):
