@@ -129,9 +129,11 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     pts = np.asarray(points, dtype=float).reshape(-1, 2)
     if len(pts) == 0:
         raise InputError("a convex hull needs at least one point")
-    scale = max(float(np.max(np.abs(pts - pts[0]))), 1.0)
+    listed = pts.tolist()
+    x0, y0 = listed[0]
+    scale = max(max(max(abs(x - x0), abs(y - y0)) for x, y in listed), 1.0)  # in plain floats: faster
     tol = 1e-12 * scale * scale  # cross products below this: collinear
-    ordered = sorted({(float(x), float(y)) for x, y in pts})
+    ordered = sorted(set(map(tuple, listed)))
 
     def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
         return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
@@ -152,7 +154,7 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 
     def rounding(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> bool:
         """Whether *a* is within rounding of the segment o-b (see the doc)."""
-        if min((a[0] - c[0]) ** 2 + (a[1] - c[1]) ** 2 for c in (o, b)) <= tol:
+        if min((a[0] - o[0]) ** 2 + (a[1] - o[1]) ** 2, (a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2) <= tol:
             return True
         between = ((a[0] - o[0]) * (b[0] - o[0]) + (a[1] - o[1]) * (b[1] - o[1]) >= 0.0
                    and (a[0] - b[0]) * (o[0] - b[0]) + (a[1] - b[1]) * (o[1] - b[1]) >= 0.0)
@@ -175,9 +177,11 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 def _edges(vertices: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Inward unit normals (n, 2), offsets c_i = n_i . v_i and half-widths h_i of a convex
     counter-clockwise polygon."""
-    edges = np.roll(vertices, -1, axis=0) - vertices
+    edges = np.concatenate((vertices[1:], vertices[:1])) - vertices  # np.roll(vertices, -1, 0), faster
     lengths = np.hypot(edges[:, 0], edges[:, 1])
-    normals = np.column_stack([-edges[:, 1], edges[:, 0]]) / lengths[:, None]
+    normals = np.empty_like(edges)
+    normals[:, 0], normals[:, 1] = -edges[:, 1], edges[:, 0]
+    normals /= lengths[:, None]
     offsets = np.einsum("ij,ij->i", normals, vertices)
     widths = (vertices @ normals.T - offsets[None, :]).max(axis=0)
     return normals, offsets, 0.5 * widths
@@ -206,7 +210,7 @@ class Polygon(SupportRegion):
     def __init__(self, points: np.ndarray | Sequence[Sequence[float]], contacts: Sequence[str] = (),
                  band: float = DEGENERATE_BAND):
         pts = np.asarray(points, dtype=float) if len(points) else np.zeros((0, 2))
-        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) == 0 or not np.all(np.isfinite(pts)):
+        if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) == 0 or not np.isfinite(pts).all():
             raise InputError(f"support polygon points of shape {pts.shape}: need finite (n >= 1, 2) "
                              "world [x, y] [m]")
         if isinstance(band, bool) or not isinstance(band, (int, float)) or not math.isfinite(band) \
