@@ -12,6 +12,7 @@
 from __future__ import annotations
 
 import math
+import random
 
 import numpy as np
 import pinocchio as pin
@@ -118,6 +119,19 @@ def test_inequalities_are_one_per_edge_and_negative_exactly_inside(points, p):
     normals = np.array([[-(b - a)[1], (b - a)[0]] / np.linalg.norm(b - a)
                         for a, b in zip(vertices, np.roll(vertices, -1, axis=0), strict=True)])
     assert np.allclose(ds, -(normals @ jacobian[:2]) / polygon.half_widths[:, None], atol=1e-12)
+
+
+@SETTINGS
+@given(points=points2d, order=st.randoms(use_true_random=False))
+@example(points=np.array([[0.0, -1.0], [0.0, 1e-12], [1.0, 0.0], [-1.0, 0.0]]), order=random.Random(0))
+def test_hull_depends_on_the_points_not_their_order(points, order):
+    """The same points in any order give the same hull, and a hull's hull is itself (the
+    collinearity tolerance once scaled with the offsets from the first point: the example kept
+    (0, 1e-12) in this order and dropped it starting from (-1, 0))."""
+    hull = convex_hull(points)
+    shuffled = points[order.sample(range(len(points)), len(points))]
+    assert np.array_equal(convex_hull(shuffled), hull)
+    assert np.array_equal(convex_hull(hull), hull)
 
 
 def test_hull_is_counter_clockwise_without_collinear_points():

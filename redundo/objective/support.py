@@ -130,8 +130,11 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     if len(pts) == 0:
         raise InputError("a convex hull needs at least one point")
     listed = pts.tolist()
-    x0, y0 = listed[0]
-    scale = max(max(max(abs(x - x0), abs(y - y0)) for x, y in listed), 1.0)  # in plain floats: faster
+    xs, ys = [x for x, _ in listed], [y for _, y in listed]
+    # the extent of the points' box, whatever their order (the largest offset from the first
+    # point, as before, made the hull of a hull another one: [(0, -1), (0, 1e-12), (1, 0),
+    # (-1, 0)] kept (0, 1e-12), the same points starting at (-1, 0) dropped it)
+    scale = max(max(xs) - min(xs), max(ys) - min(ys), 1.0)
     tol = 1e-12 * scale * scale  # cross products below this: collinear
     ordered = sorted(set(map(tuple, listed)))
 
