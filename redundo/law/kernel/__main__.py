@@ -36,6 +36,18 @@ def main() -> int:
 
     for least in ("force", "effort"):
         Statics(robot, parameters=StaticsParameters(objective=least)).at(q, robot.spec.foot_names)
+    # a run's statics read the controller's kinematics (read_contacts)
+    Statics(robot).at(controller.q, robot.spec.foot_names, controller.readout(target).kinematics)
+    # and solve a QP with an active cone by the active set, its answer checked: no configuration
+    # here has one, so these two are compiled for the types a run hands them
+    from numba import types
+
+    from . import statics
+    from .records import CONTACTS_TYPE
+
+    vector, matrix, real = types.float64[::1], types.float64[:, ::1], types.float64
+    statics.active_set.compile((CONTACTS_TYPE, matrix, real, vector, types.int64, real))
+    statics.check_forces.compile((CONTACTS_TYPE, vector, matrix, real, real, vector))
     mark_compiled()
     seconds = time.perf_counter() - start
     print(f"redundo: the on-line law is compiled ({seconds:.1f} s; cached in {CACHE_DIR})")
