@@ -26,7 +26,13 @@ from redundo.model.stance import stance
 from redundo.model.terrain import Terrain
 from redundo.physics.contacts import contact_points, sole_corners
 from redundo.physics.direct import ContactLayout
-from redundo.physics.statics import Statics, StaticsParameters, StaticsResult, generalized_gravity
+from redundo.physics.statics import (
+    HORIZONTAL_WEIGHT,
+    Statics,
+    StaticsParameters,
+    StaticsResult,
+    generalized_gravity,
+)
 from redundo.scenarios import step_prep
 
 SLOPE = math.radians(15.0)
@@ -141,7 +147,7 @@ def kkt_excess(result: StaticsResult, statics: Statics, q: np.ndarray) -> tuple[
     A = points.jacobian.reshape(n * d, robot.nv)[:, :nb].T
     b = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), q)[:nb] / weight
     G = statics._cones(points)
-    Px = np.tile([*[101.0] * (d - 1), 1.0], n) * x
+    Px = np.tile([*[1.0 + HORIZONTAL_WEIGHT] * (d - 1), 1.0], n) * x
     working = G[G @ x >= -1e-9]
     _, stationarity = nnls(np.hstack([A.T, -A.T, working.T]), -Px)
     return float(np.abs(A @ x - b).max()), float((G @ x).max()), float(stationarity)

@@ -314,7 +314,7 @@ class Statics:
                 weight = self.weight()
             else:
                 mass = float(pin.computeTotalMass(model))
-                (self._kernel or self._compiled()).read_contacts(record, kinematics.com_jacobian, mass,
+                self._compiled().read_contacts(record, kinematics.com_jacobian, mass,
                                                kinematics.feet_placement, kinematics.feet_jacobian)
                 weight = mass * self._gravity
             gravity = layout.generalized
@@ -350,7 +350,7 @@ class Statics:
             jacobian = kinematics.feet_jacobian[layout.feet]
         result: StaticsResult | None = None
         if force:
-            compiled = self._kernel or self._compiled()
+            compiled = self._compiled()
             out = layout.buffer()
             taken, ratio, worst, use, tz = compiled.solve_contacts(record, weight, out)
             failed = None

@@ -197,14 +197,13 @@ class RecedingHorizon:
         p = self.parameters
         n = min(window, self.samples - 1)
         saved, self.horizon = getattr(self, "horizon", n), n
-        self.plan(0, self.settled)  # compiled or loaded before it is timed
         self._previous = None
         times = []
         q = self.settled
         for first in range(min(ticks + 1, self.samples - 1)):
             start = time.perf_counter()
             q = self.plan(first, q)[1]
-            if first > 0:  # the first plan has no warm start, unlike a run's ticks
+            if first > 0:  # the first plan (compiled or loaded) has no warm start, unlike a run's ticks
                 times.append((time.perf_counter() - start) / n)
         if not times:  # a trajectory of two samples: the one plan there is
             start = time.perf_counter()
