@@ -287,6 +287,9 @@ def test_polygon_constraint_jacobian_matches_finite_differences(request, robot_n
        w=st.lists(st.floats(0.0, 1.0), min_size=2, max_size=2), p=query)
 @example(points=np.array([[0.0, 0.25], [0.25, 0.28125], [0.25, 0.25]]), weights=np.zeros((4, 9)),
          w=[0.0, 0.99999], p=np.zeros(2))  # a 2.5-micron triangle: a segment to convex_hull
+@example(points=np.array([[0.0625, 0.0], [0.0, 1.0], [0.0, 0.0]]),
+         weights=np.where(np.arange(36).reshape(4, 9) == 0, 0.0, 1.0), w=[0.0, 0.99999],
+         p=np.zeros(2))  # a 1e-5 m wide region, vertices 6e-7 m apart: kept by convex_hull
 def test_shrinking_polygon_holds_its_target_and_lies_in_its_hull(points, weights, w, p):
     """(1 - w) A + w B with B inside A: holds B, lies in A, and shrinks as w grows."""
     a = Polygon(points)
@@ -302,8 +305,8 @@ def test_shrinking_polygon_holds_its_target_and_lies_in_its_hull(points, weights
     def diameter(poly):
         return float(np.max(np.linalg.norm(poly.points[:, None] - poly.points[None], axis=2)))
 
-    def near(r, w):  # a region with less than ~1e-12 m^2 of area is a segment (convex_hull's
-        # collinearity tolerance; w near 1 with a point-like B): B is then within its width of it
+    def near(r, w):  # a region narrower than WIDTH_TOLERANCE is a segment (w near 1 with a
+        # point-like B): B is then within its width of it
         return tol + (((1 - w) * diameter(a) + w * diameter(b)) if r.degenerate else 0.0)
 
     for vertex in b.points:

@@ -120,8 +120,11 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 
     The chain is built exactly (a turn that is not strictly counter-clockwise drops its
     middle point); then every vertex within rounding of its neighbours' segment is dropped:
-    |cross| <= 1e-12 s^2 (s the points' extent, at least 1 m) with the vertex projecting
-    between them, or within 1e-6 s of a neighbour. (A tolerance inside the chain instead
+    within 1e-12 s of it (s the points' extent, at least 1 m), so the hull moves by no more
+    than that. (A coarser rule, 1e-6 s from a neighbour, cut the ends off a 1e-5 m wide
+    region, its vertices 6e-7 m apart, and left points of it 2e-7 m outside the hull,
+    where :class:`Polygon` counts a region as a segment only below :data:`WIDTH_TOLERANCE`.)
+    (A tolerance inside the chain instead
     dropped true corners: two soles side by side, turned by 1e-12 rad, sort their back
     corners' x in another order than their y, and the near-collinear test then removed an
     outer corner, leaving a parallelogram: TALOS's step-prep margin changed from 70.7 to
@@ -135,7 +138,7 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     # point, as before, made the hull of a hull another one: [(0, -1), (0, 1e-12), (1, 0),
     # (-1, 0)] kept (0, 1e-12), the same points starting at (-1, 0) dropped it)
     scale = max(max(xs) - min(xs), max(ys) - min(ys), 1.0)
-    tol = 1e-12 * scale * scale  # cross products below this: collinear
+    tol = (1e-12 * scale) ** 2  # squared distances below this: rounding
     ordered = sorted(set(map(tuple, listed)))
 
     def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
@@ -157,11 +160,11 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 
     def rounding(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> bool:
         """Whether *a* is within rounding of the segment o-b (see the doc)."""
-        if min((a[0] - o[0]) ** 2 + (a[1] - o[1]) ** 2, (a[0] - b[0]) ** 2 + (a[1] - b[1]) ** 2) <= tol:
-            return True
-        between = ((a[0] - o[0]) * (b[0] - o[0]) + (a[1] - o[1]) * (b[1] - o[1]) >= 0.0
-                   and (a[0] - b[0]) * (o[0] - b[0]) + (a[1] - b[1]) * (o[1] - b[1]) >= 0.0)
-        return between and abs(cross(o, a, b)) <= tol
+        ux, uy, ax, ay = b[0] - o[0], b[1] - o[1], a[0] - o[0], a[1] - o[1]
+        length2 = ux * ux + uy * uy
+        t = min(max((ax * ux + ay * uy) / length2, 0.0), 1.0) if length2 > 0.0 else 0.0
+        dx, dy = ax - t * ux, ay - t * uy
+        return dx * dx + dy * dy <= tol
 
     dropped = True
     while dropped and len(hull) > 2:
