@@ -16,7 +16,9 @@ Each SIGINT or SIGTERM raises KeyboardInterrupt: a second one while the first is
 handled abandons what the stop was writing (whole or not at all: the output stays as it
 was; a sweep's rows stay in its journal). The ``redundo`` command's ``main`` is
 :func:`guarded`: a signal while it builds its parser is held back and delivered when the
-sub-command starts, so that it is neither lost nor a traceback.
+sub-command starts, so that it is neither lost nor a traceback. A signal that arrives while
+Python code runs inside a C callback (numba loading compiled code: :data:`CALLBACK_MODULES`),
+where the exception would be dropped, is delivered again a moment later.
 """
 
 from __future__ import annotations
@@ -52,7 +54,34 @@ def received() -> bool:
     return bool(_received)
 
 
+CALLBACK_MODULES: tuple[str, ...] = ("llvmlite.",)
+"""Modules whose Python code runs inside C callbacks (ctypes), where an exception raised is
+printed ("Exception ignored on calling ctypes callback function") and dropped: llvmlite's
+object-cache hooks, which run whenever numba loads compiled code from its cache (a run's
+first call of each compiled function). A signal that arrives there is delivered again
+:data:`RETRY` seconds later (to the main thread, where a blocking call returns on it), until
+it lands outside them. Raised inside, a Ctrl-C was lost, and ``simulate --live`` went on to
+serve its run (found under load: 3 SIGINTs of 20 sent as a run started)."""
+
+RETRY = 0.02
+"""[s] the wait before a signal that arrived inside a C callback is delivered again."""
+
+
+def _in_callback(frame: FrameType | None) -> bool:
+    """Whether *frame* or one of its callers is code of :data:`CALLBACK_MODULES`."""
+    while frame is not None:
+        if str(frame.f_globals.get("__name__", "")).startswith(CALLBACK_MODULES):
+            return True
+        frame = frame.f_back
+    return False
+
+
 def _stop(signum: int, frame: FrameType | None) -> None:
+    if _in_callback(frame):  # raised here it would be dropped: delivered again in a moment
+        timer = threading.Timer(RETRY, signal.pthread_kill, (threading.main_thread().ident, signum))
+        timer.daemon = True
+        timer.start()
+        return
     _received.append(signum)
     raise KeyboardInterrupt
 

@@ -309,3 +309,49 @@ def test_sigterm_is_a_keyboard_interrupt_only_within_graceful():
             time.sleep(1)  # the handler runs at the next instruction
         assert signals.received()
     assert signal.getsignal(signal.SIGTERM) is before
+
+
+CALLBACKS = textwrap.dedent("""
+    import signal
+
+    def compare(a, b):  # libc's qsort calls it back: an exception raised here is printed and dropped
+        if not sent:
+            sent.append(number)
+            signal.raise_signal(number)  # the handler runs now, inside the callback
+        return a[0] - b[0]
+""")
+
+
+def _sort_with_a_signal_inside(number: int) -> list[int]:
+    """libc's qsort of four ints, its comparison (module ``callbacks_under_test``, a ctypes
+    callback) sending *number* to this process the first time it is called."""
+    import ctypes
+
+    namespace = {"__name__": "callbacks_under_test", "sent": [], "number": number}
+    exec(CALLBACKS, namespace)  # noqa: S102 - the callback's module, of its own name
+    kind = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(ctypes.c_int), ctypes.POINTER(ctypes.c_int))
+    values = (ctypes.c_int * 4)(3, 1, 2, 0)
+    ctypes.CDLL(None).qsort(values, 4, ctypes.sizeof(ctypes.c_int), kind(namespace["compare"]))
+    assert namespace["sent"] == [number]
+    return list(values)
+
+
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnraisableExceptionWarning")
+@pytest.mark.parametrize("number", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_inside_a_c_callback_is_delivered_after_it(monkeypatch, number):
+    """A signal that lands in Python code called back from C (llvmlite's object-cache hooks as
+    numba loads cached code) is not dropped with the exception: it is raised once out."""
+    from llvmlite.binding import executionengine
+
+    assert executionengine.__name__.startswith(signals.CALLBACK_MODULES)  # the real hooks' module
+    with signals.graceful():
+        monkeypatch.setattr(signals, "CALLBACK_MODULES", ())  # the hazard: the interrupt is lost
+        assert _sort_with_a_signal_inside(number) == [0, 1, 2, 3]
+        time.sleep(0.2)  # nothing is raised: it was dropped inside the callback
+        monkeypatch.setattr(signals, "CALLBACK_MODULES", ("callbacks_under_test",))
+        start = time.monotonic()
+        with pytest.raises(KeyboardInterrupt):
+            assert _sort_with_a_signal_inside(number) == [0, 1, 2, 3]  # the sort itself completes
+            time.sleep(5)  # delivered again to this (main) thread, which wakes from its sleep
+        assert time.monotonic() - start < 2.0
+        assert signals.received()
