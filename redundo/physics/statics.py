@@ -55,7 +55,8 @@ The QP goes through **qpsolvers**, the backend a user's choice (``solver``, Prox
 default ``proxqp`` goes instead (``direct``, the default) through ProxSuite's own dense API,
 one reused warm-started problem per contact set, and takes no solver at all where the
 answer is known exactly: the equality-constrained optimum when it is inside every cone, the
-last answer when the QP is bytes-equal; and, for the least-force objective with a cone active,
+last answer when its data are bytes-equal (the configuration and gravity, or the CoM Jacobian
+gravity comes from); and, for the least-force objective with a cone active,
 it first solves the QP exactly by an active set whose answer meets every KKT condition,
 ProxSuite only where that gives up (``active_set``; :mod:`redundo.physics.direct`; the
 arithmetic around the solver compiled, :mod:`redundo.law.kernel.statics`; the same answers,
@@ -69,7 +70,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from types import ModuleType
 
 import numpy as np
@@ -201,6 +202,67 @@ class StaticsResult:
     points: ContactPoints | None = None
 
 
+class _Solved(StaticsResult):
+    """A solved :class:`StaticsResult` whose arrays are the blocks of the compiled statics' flat
+    buffer (read-only), made when first read: a run's recorder reads two of the seven, and
+    making them all cost as much as the compiled solve."""
+
+    __slots__ = ("_layout", "_out", "_blocks", "_points")
+    _layout: ContactLayout
+    _out: np.ndarray
+    _blocks: list[np.ndarray] | None
+    _points: ContactPoints | None
+
+    def __init__(self, layout: ContactLayout, out: np.ndarray, contacts: tuple[str, ...], ratio: float,
+                 worst: str | None, use: float, tz: float):
+        out.flags.writeable = False
+        for name, value in (("_layout", layout), ("_out", out), ("_blocks", None), ("_points", None),
+                            ("equilibrium", True), ("status", "solved"), ("contacts", contacts),
+                            ("torque_ratio", ratio), ("worst_joint", worst), ("friction_use", use),
+                            ("vertical_force", tz)):
+            object.__setattr__(self, name, value)
+
+    def __repr__(self) -> str:
+        return f"StaticsResult{super().__repr__()[len(type(self).__name__):]}"
+
+    def __reduce__(self) -> tuple[type[StaticsResult], tuple[object, ...]]:  # pickled, copied: a plain one
+        return StaticsResult, tuple(getattr(self, f.name) for f in fields(StaticsResult))
+
+    def _block(self, index: int) -> np.ndarray:
+        blocks = self._blocks
+        if blocks is None:
+            blocks = self._layout.views(self._out)
+            object.__setattr__(self, "_blocks", blocks)
+        return blocks[index]
+
+    @property  # type: ignore[override]
+    def forces(self) -> np.ndarray:
+        return self._block(5)
+
+    @property  # type: ignore[override]
+    def torques(self) -> np.ndarray:
+        return self._block(3)
+
+    @property  # type: ignore[override]
+    def cop(self) -> np.ndarray:
+        return self._block(6)
+
+    @property  # type: ignore[override]
+    def point_forces(self) -> np.ndarray:
+        return self._block(4)
+
+    @property  # type: ignore[override]
+    def points(self) -> ContactPoints:
+        points = self._points
+        if points is None:
+            layout = self._layout
+            n, d = layout.n, layout.dim
+            points = ContactPoints(layout.point_foot, self._block(0), layout.normals, self._block(1),
+                                   self._block(2).reshape(n, d, -1))
+            object.__setattr__(self, "_points", points)
+        return points
+
+
 class Statics:
     """The force QP of one robot on one terrain (see the module doc); :meth:`at` solves it at a
     configuration. The robot's model is read at each call (a payload it carries counts)."""
@@ -309,23 +371,24 @@ class Statics:
         force = self.parameters.objective == "force"
         if force:  # gravity and the contact feet's kinematics read into the contact set's record
             record = layout.record if layout.record is not None else self._record(layout)
+            gravity = layout.generalized
             if kinematics is None:
-                layout.generalized[:] = pin.computeGeneralizedGravity(model, data, q)
+                gravity[:] = pin.computeGeneralizedGravity(model, data, q)
+                weight = self.weight()
+                key = (q.tobytes(), gravity.tobytes(), weight)
+            else:  # read with the solve, below; the CoM Jacobian (of q) and M g give gravity
+                mass = float(pin.computeTotalMass(model))
+                weight = mass * self._gravity
+                key = (q.tobytes(), kinematics.com_jacobian.tobytes(), weight)
+        else:
+            if kinematics is None:
+                gravity = pin.computeGeneralizedGravity(model, data, q).copy()
                 weight = self.weight()
             else:
                 mass = float(pin.computeTotalMass(model))
-                self._compiled().read_contacts(record, kinematics.com_jacobian, mass,
-                                               kinematics.feet_placement, kinematics.feet_jacobian)
+                gravity = generalized_gravity(kinematics.com_jacobian, mass, self._gravity_vector)
                 weight = mass * self._gravity
-            gravity = layout.generalized
-        elif kinematics is None:
-            gravity = pin.computeGeneralizedGravity(model, data, q).copy()
-            weight = self.weight()
-        else:
-            mass = float(pin.computeTotalMass(model))
-            gravity = generalized_gravity(kinematics.com_jacobian, mass, self._gravity_vector)
-            weight = mass * self._gravity
-        key = (q.tobytes(), gravity.tobytes(), weight)
+            key = (q.tobytes(), gravity.tobytes(), weight)
         last = layout.last
         if last is not None and last[:3] == key:  # the same QP: the same answer (module doc)
             self.reused += 1
@@ -352,7 +415,10 @@ class Statics:
         if force:
             compiled = self._compiled()
             out = layout.buffer()
-            taken, ratio, worst, use, tz = compiled.solve_contacts(record, weight, out)
+            taken, ratio, worst, use, tz = (
+                compiled.solve_contacts(record, weight, out) if kinematics is None
+                else compiled.read_and_solve(record, kinematics.com_jacobian, mass, kinematics.feet_placement,
+                                             kinematics.feet_jacobian, weight, out))
             failed = None
             if taken:  # no cone active: the QP's answer (redundo.physics.direct)
                 self.unconstrained += 1
@@ -377,14 +443,14 @@ class Statics:
                         record, x, G, weight, self.parameters.check, out)
                     if not (residual <= self.parameters.check and violation <= self.parameters.check):
                         failed = _check_failed(self.parameters.solver, status, residual, violation)
-            position, tangent, Jc, torques, world, forces, cop = layout.blocks(out)  # read-only
-            points = ContactPoints(layout.point_foot, position, layout.normals, tangent, Jc.reshape(n, d, nv))
             if failed is not None:
+                position, tangent, Jc, *_ = layout.blocks(out)  # read-only
+                points = ContactPoints(layout.point_foot, position, layout.normals, tangent,
+                                       Jc.reshape(n, d, nv))
                 result = _frozen(self._none(contacts, failed, points))
-            else:  # its arrays the blocks of *out*, read-only
-                result = StaticsResult(True, "solved", contacts, forces, torques, ratio,
-                                       self.joint_names[worst] if worst >= 0 else None, use, cop, tz, world,
-                                       points)
+            else:  # its arrays the blocks of *out*, read-only, made when read
+                result = _Solved(layout, out, contacts, ratio,
+                                 self.joint_names[worst] if worst >= 0 else None, use, tz)
             layout.last = (*key, result)
             return result
         else:

@@ -69,8 +69,8 @@ def announce_first_use() -> None:
     global _announced
     if not _announced and not is_compiled():
         _announced = True
-        print("redundo: compiling the on-line law for this machine (once, about ten seconds; "
-              f"cached in {CACHE_DIR})", file=sys.stderr, flush=True)
+        print("redundo: compiling the on-line law for this machine (once: about a minute on a 2-core "
+              f"machine; cached in {CACHE_DIR})", file=sys.stderr, flush=True)
 
 
 def mark_compiled() -> None:

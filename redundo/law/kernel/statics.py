@@ -327,6 +327,14 @@ def solve_contacts(contacts, weight, out):  # type: ignore[no-untyped-def]
 
 
 @njit(cache=True)
+def read_and_solve(contacts, com_jacobian, mass, feet_placement, feet_jacobian, weight, out):  # type: ignore[no-untyped-def]
+    """:func:`read_contacts` then :func:`solve_contacts`, in one call (a run's statics from the
+    controller's kinematics: one dispatch of the compiled code less)."""
+    read_contacts(contacts, com_jacobian, mass, feet_placement, feet_jacobian)
+    return solve_contacts(contacts, weight, out)
+
+
+@njit(cache=True)
 def check_forces(contacts, x, G, weight, check, out):  # type: ignore[no-untyped-def]
     """A solver's answer *x* (n dim,: the points' forces in units of M g) of the force QP whose
     points :func:`solve_contacts` wrote into *out*: its equilibrium residual max |A x - b|
