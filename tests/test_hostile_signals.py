@@ -346,7 +346,7 @@ def test_a_signal_inside_a_c_callback_is_delivered_after_it(monkeypatch, number)
     assert executionengine.__name__.startswith(signals.CALLBACK_MODULES)  # the real hooks' module
     with signals.graceful():
         monkeypatch.setattr(signals, "CALLBACK_MODULES", ())  # the hazard: the interrupt is lost
-        assert _sort_with_a_signal_inside(number) == [0, 1, 2, 3]
+        _sort_with_a_signal_inside(number)  # (that comparison's answer lost with it: the order may be wrong)
         time.sleep(0.2)  # nothing is raised: it was dropped inside the callback
         monkeypatch.setattr(signals, "CALLBACK_MODULES", ("callbacks_under_test",))
         start = time.monotonic()
