@@ -15,6 +15,14 @@ whether one existed at every kept step. When the plant's model is not the contro
 payload the controller does not know), the CoM, its margins and the verdict are the plant's
 true ones, and the controller's own CoM is kept as ``com_estimate``.
 
+The statics of the kept steps are solved in batches of :data:`STATICS_BATCH` (the kinematics
+each step read copied until then), in the order of the steps: the same calls as one a step,
+each batch run while the statics' code and data are warm in the caches (one call a step,
+between two controller steps, cost about three times as much). A live viewer's recorder
+(*entries*), one whose plant is not the controller's model, and one given ``batch=1`` solve
+each step's at once; :meth:`Recorder.flush` solves the queued ones now (before the model
+changes: a payload event).
+
 A gait's recorder with a plant also logs the ZMP of each step's sample (``zmp``,
 ``zmp_margin``, ``zmp_offset``: :mod:`redundo.physics.zmp`) from the timed trajectory, the
 end-of-sample configurations of every step run (kept or not) at the samples' times, on the
@@ -39,13 +47,17 @@ from ..errors import InputError
 from ..io.runlog import Columns, RunLog
 from ..law.controller import ControlStep, Readout
 from ..law.parameters import Target
+from ..model.state import Kinematics
 from ..objective.support import SupportRegion
 from ..physics.zmp import timed_zmp
 
 if TYPE_CHECKING:
     from .plant import Plant
 
-__all__ = ["Recorder", "Sample", "RunStopped"]
+__all__ = ["Recorder", "Sample", "RunStopped", "STATICS_BATCH"]
+
+STATICS_BATCH = 256
+"""kept steps whose statics are solved together (see the module doc)."""
 
 
 @dataclass(frozen=True)
@@ -78,9 +90,12 @@ class Recorder:
     """
 
     def __init__(self, terms: Sequence[str], *, gait: bool = False, massless: bool = False, every: int = 1,
-                 entries: MutableSequence[dict[str, Any]] | None = None, plant: Plant | None = None):
+                 entries: MutableSequence[dict[str, Any]] | None = None, plant: Plant | None = None,
+                 batch: int = STATICS_BATCH):
         if isinstance(every, bool) or not isinstance(every, int) or every < 1:
             raise InputError(f"every = {every!r}: must be an integer >= 1")
+        if isinstance(batch, bool) or not isinstance(batch, int) or batch < 1:
+            raise InputError(f"statics batch = {batch!r}: must be an integer >= 1")
         self.terms = tuple(terms)
         self.gait, self.massless, self.every = gait, massless, every
         self.entries = entries
@@ -111,6 +126,9 @@ class Recorder:
         self._no_equilibrium = 0
         self._first_without: dict[str, Any] | None = None
         self._statics_checked = 0
+        self._batch = 1 if entries is not None or plant is None or plant.separate else batch
+        self._queued: list[tuple[Any, ...]] = []
+        """the kept steps whose statics are not solved yet (see the module doc)."""
         self.timed = gait and plant is not None
         """whether the log gets the ZMP keys."""
         self._ends: dict[tuple[int, bool], tuple[np.ndarray, Sample, SupportRegion, int]] = {}
@@ -214,7 +232,13 @@ class Recorder:
         if self.massless:
             row.append(margins.get("model_margin", np.nan))
         if self.plant is not None:
-            self._statics(k, sample, step, before, margins, believed, row)
+            kinematics = before.kinematics
+            if self._batch > 1 and kinematics is not None:  # views of the controller's buffers: copied
+                kinematics = Kinematics(kinematics.q, kinematics.model, kinematics.feet_placement.copy(),
+                                        kinematics.feet_jacobian.copy(), kinematics.com_jacobian.copy())
+            self._queued.append((k, sample, step.q, kinematics, margins, believed, row))
+            if len(self._queued) >= self._batch:
+                self.flush()
         self._rows.append(row)
         if self.entries is not None:
             entry = self._columns(last=True).rows([0])[0]
@@ -222,13 +246,19 @@ class Recorder:
             if self.timed:
                 self._entry_rows.append(entry)
 
-    def _statics(self, k: int, sample: Sample, step: ControlStep, before: Readout, margins: dict[str, float],
-                 believed: np.ndarray | None, row: list[Any]) -> None:
-        """The static equilibrium at the step's configuration on the sample's contacts (from the
-        kinematics the controller read there, when the readout has them and they are still of
-        that configuration: the statics checks), its keys appended to *row*."""
+    def flush(self) -> None:
+        """Solve the statics of the kept steps queued (see the module doc), in their order."""
+        queued, self._queued = self._queued, []
+        for entry in queued:
+            self._statics(*entry)
+
+    def _statics(self, k: int, sample: Sample, q: np.ndarray, kinematics: Kinematics | None,
+                 margins: dict[str, float], believed: np.ndarray | None, row: list[Any]) -> None:
+        """The static equilibrium at the step's configuration *q* on the sample's contacts (from
+        the kinematics the controller read there, when the readout has them and they are still
+        of that configuration: the statics checks), its keys appended to *row*."""
         assert self.plant is not None
-        result = self.plant.at(step.q, sample.contacts, before.kinematics)
+        result = self.plant.at(q, sample.contacts, kinematics)
         self._statics_checked += 1
         if not result.equilibrium:
             self._no_equilibrium += 1
@@ -243,10 +273,11 @@ class Recorder:
             self._extreme("friction_use", result.friction_use, k, sample, largest=True)
 
     def finish(self) -> None:
-        """Keep the last step computed if ``every`` dropped it."""
+        """Keep the last step computed if ``every`` dropped it, and solve the statics queued."""
         if self._pending is not None:
             self._append(*self._pending)
             self._pending = None
+        self.flush()
 
     # ------------------------------------------------------------------ the log
     def _columns(self, last: bool = False) -> Columns:

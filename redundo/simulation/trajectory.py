@@ -38,7 +38,7 @@ from .header import header_of
 from .loop import Stopping, advance, run_inner_loop
 from .plant import Plant
 from .preflight import check_reachable, check_supports, check_task
-from .recorder import Recorder, RunStopped, Sample
+from .recorder import STATICS_BATCH, Recorder, RunStopped, Sample
 
 __all__ = ["run_trajectory", "Event", "samples_of", "PostureSource"]
 
@@ -116,8 +116,9 @@ def run_trajectory(robot: Robot, trajectory: FeetTrajectory, terrain: Terrain, *
     contacts = {id(target): sample.contacts for target, sample in samples}
     controller = plant.drive(make_engine(engine, robot, base, parameters, solver), estimator,
                              lambda target: contacts[id(target)])
+    # the estimator reads the plant's statics between the steps: each step's solved at once, in turn
     recorder = Recorder(controller.terms, gait=True, massless=massless_legs, every=every, entries=entries,
-                        plant=plant)
+                        plant=plant, batch=1 if estimator is not None else STATICS_BATCH)
     log_header = header_of(robot, scenario, solver, parameters, {
         "iterations": iterations, "final_steps": final_steps, "massless_legs": massless_legs,
         "samples": len(trajectory), "dt": float(trajectory.t[1] - trajectory.t[0]) if len(trajectory) > 1
@@ -132,6 +133,7 @@ def run_trajectory(robot: Robot, trajectory: FeetTrajectory, terrain: Terrain, *
     try:
         for n, (target, sample) in enumerate(samples):
             if n in events:
+                recorder.flush()  # the steps before it on the model they were run on
                 events[n](robot)
                 controller.model_changed()
             if source is not None:
