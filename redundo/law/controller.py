@@ -299,6 +299,8 @@ class Controller:
         self._current: _Slot | None = None
         self._support: SupportRegion | None = None
         self._support_rows = np.zeros((0, 4))
+        self._rows = self._capacity(0)
+        """the rows the compiled families give for the support's half-spaces (made with them)."""
         self._qp = BoundedQP(self.weights, m, p)
         kernel.announce_first_use()
 
@@ -471,6 +473,7 @@ class Controller:
         support = target.support
         if support is not self._support and support != self._support:
             self._support_rows = _halfspaces(support)
+            self._rows = self._capacity(len(self._support_rows))
             self._support = support
         if self._tracking:
             if target.posture is None:
@@ -510,7 +513,7 @@ class Controller:
         (ok, V, sigma, mu^2, zeta, |P g|)."""
         if self._python:
             extra = [(c, *c.evaluate(slot.state, target)) for c in self._python]  # type: ignore[arg-type]
-            rows = self._capacity(len(self._support_rows)) + sum(len(v) for _, v, _ in extra)
+            rows = self._rows + sum(len(v) for _, v, _ in extra)
             self._ensure(slot, rows)
             n = compiled.rows(slot.record, slot.q, self._support_rows, slot.fresh)
             term_index = {t: k for k, t in enumerate(self.terms)}
@@ -523,7 +526,7 @@ class Controller:
                 slot.row_quadratic[n:n + k] = penalty_kind(c) == "quadratic"
                 n += k
             return compiled.finish(slot.record, n)  # type: ignore[no-any-return]
-        self._ensure(slot, self._capacity(len(self._support_rows)))
+        self._ensure(slot, self._rows)
         if self._tree is not None:
             *result, _ = compiled.evaluate_tree(self._tree.record, slot.record, slot.q, self._support_rows,
                                                 slot.fresh)
