@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -300,6 +300,8 @@ def test_torque_family_equals_the_reference(biped, talos, u, v, foot, weight):
 @SETTINGS
 @given(v=arrays(float, 18, elements=st.floats(-0.3, 0.3)), w=arrays(float, 18, elements=st.floats(-0.2, 0.2)),
        corners=arrays(float, (4, 2), elements=st.floats(-0.3, 0.3)))
+@example(v=np.zeros(18), w=np.zeros(18),  # two points 1e-8 m apart: a segment whose band had no ends
+         corners=np.array([[0.0, 1e-8], [1e-8, 1e-8], [1e-8, 1e-8], [1e-8, 1e-8]]))
 def test_tracking_family_equals_the_reference_on_a_free_flyer(solo12, v, w, corners):
     """r = W^1/2 (q (-) q_hat) through Pinocchio's difference and dDifference, weighted."""
     q = np.array(pin.integrate(solo12.model, stance(solo12), v))

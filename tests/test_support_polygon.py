@@ -185,6 +185,11 @@ def test_degenerate_regions_are_documented_not_crashes(points, kind):
     s_off, _ = region.inequalities(np.array([*(pts.mean(axis=0) + [0.0, 2 * DEGENERATE_BAND]), 0.0]),
                                    np.eye(3))
     assert np.max(s_off) > 0, "a CoM 2 bands off the segment is outside its constraint"
+    along = region.points[-1] - region.points[0]
+    length = float(np.linalg.norm(along))
+    beyond = region.points[-1] + (0.5 * DEGENERATE_BAND / length * along if length > 0 else 0.0)
+    s_end, _ = region.inequalities(np.array([*beyond, 0.0]), np.eye(3))
+    assert np.max(s_end) < 0, "half a band beyond the segment's end is inside its constraint"
     entry = region.to_dict()
     assert entry["kind"] == "polygon" and entry["degenerate"] == kind and len(entry["vertices"]) == 4
     assert entry["band"] == DEGENERATE_BAND and entry["contacts"] == ["a"]
@@ -365,3 +370,12 @@ def test_the_memo_gives_support_from_feets_region_once_per_position(request, nam
         memo(bad, contacts)
     with pytest.raises(InputError, match="must be one of the spec's feet"):
         memo(feet, ("nose",))
+
+
+def test_a_short_segment_s_band_tends_to_a_point_s():
+    """Two point feet 1e-8 m apart: the CoM's region is within 1e-8 m of the one-point square
+    (not a rectangle 1e-8 m long), its constraint's half-widths about the band."""
+    point, short = Polygon([[0.1, -0.2]]), Polygon([[0.1, -0.2], [0.1 + 1e-8, -0.2]])
+    assert short.degenerate == "segment" and point.degenerate == "point"
+    assert np.max(np.abs(short.vertices - point.vertices)) <= 1e-8 + 1e-15
+    assert float(np.min(short._half)) >= DEGENERATE_BAND

@@ -32,8 +32,10 @@ then a segment (its two farthest points) or a point. A CoM can at best be *on* i
 with no static stability margin, so ``margin`` is minus the distance to the segment (the
 point): never positive, 0 on it. The CoM constraint asks for the CoM projection within
 ``band`` (default :data:`DEGENERATE_BAND`, 5 mm) of it: its inequalities are those of the
-rectangle around the segment, ``band`` to each side across it (the square of half-width
-``band`` around a point), the "vertices" its ``to_dict`` gives and the viewer draws.
+rectangle around the segment, ``band`` to each side across it and beyond each end (the square
+of half-width ``band`` around a point, which a segment's tends to as it shortens), the
+"vertices" its ``to_dict`` gives and the viewer draws. (Without the ends, two point feet 1e-8 m
+apart left the CoM a rectangle 1e-8 m long, its constraint's half-width 5e-9 m.)
 Nothing raises for a degenerate region: it is documented and reported
 (``degenerate`` = ``"segment"`` or ``"point"`` in :meth:`Polygon.to_dict`).
 """
@@ -239,8 +241,8 @@ class Polygon(SupportRegion):
             degenerate = "segment"
             a, b = hull
             u = (b - a) / np.linalg.norm(b - a)
-            n = np.array([-u[1], u[0]]) * self.band
-            region = np.array([a - n, b - n, b + n, a + n])
+            n, t = np.array([-u[1], u[0]]) * self.band, u * self.band
+            region = np.array([a - n - t, b - n + t, b + n + t, a + n - t])
         elif len(hull) == 1:
             degenerate = "point"
             region = hull[0] + self.band * np.array([[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]])
