@@ -427,3 +427,27 @@ def test_the_statics_on_the_controller_s_kinematics_is_the_same(request, name):
     assert other.at(controller.q, tuple(names), moved).vertical_force == pytest.approx(own.weight(), rel=1e-9)
     # and used when it is: the zeroed CoM Jacobian says "no gravity" (the robot weighs nothing)
     assert Statics(robot).at(controller.q, tuple(names), moved).vertical_force == pytest.approx(0.0, abs=1e-9)
+
+
+def test_a_solved_result_s_arrays_are_read_only_and_it_pickles_as_a_plain_result(solo12):
+    """A least-force answer's arrays are the compiled buffer's blocks, made when first read:
+    read-only, the same each time read; pickled or copied, it is a plain StaticsResult with the
+    same values (a sweep's worker hands its results back so)."""
+    import copy
+    import pickle
+
+    result = Statics(solo12).at(stance(solo12), tuple(solo12.spec.foot_names))
+    assert result.equilibrium and repr(result).startswith("StaticsResult(equilibrium=True")
+    assert result.forces is result.forces and result.points is result.points
+    for name in ("forces", "torques", "cop", "point_forces"):
+        assert not getattr(result, name).flags.writeable, name
+    assert result.points is not None and not result.points.jacobian.flags.writeable
+    assert float(result.forces[:, 2].sum()) == pytest.approx(result.vertical_force, rel=1e-12)
+    for other in (pickle.loads(pickle.dumps(result)), copy.deepcopy(result)):
+        assert type(other) is StaticsResult
+        for name in ("equilibrium", "status", "contacts", "torque_ratio", "worst_joint", "friction_use",
+                     "vertical_force"):
+            assert getattr(other, name) == getattr(result, name), name
+        for name in ("forces", "torques", "cop", "point_forces"):
+            assert np.array_equal(getattr(other, name), getattr(result, name)), name
+        assert other.points is not None and np.array_equal(other.points.jacobian, result.points.jacobian)
