@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import sys
 
 # Before anything heavy is imported: cache bytecode even where PYTHONDONTWRITEBYTECODE is set
@@ -11,6 +12,13 @@ import sys
 # files and of hypothesis (whose whole package it rewrites as a plugin's): two thirds of the
 # collection's time; the subprocesses the tests start read the cached bytecode too.
 sys.dont_write_bytecode = False
+
+# A suite started in the background (`bash .ci/run &`, nohup) has SIGINT ignored, and so would
+# every command the tests start and then interrupt as a user's Ctrl-C does: the command would
+# ignore it (Python keeps an inherited SIG_IGN) and run to its end. Handled here, it is reset
+# to the default at each command's exec.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 import pytest  # noqa: E402
 from hypothesis import settings  # noqa: E402

@@ -167,6 +167,7 @@ def test_plan_interrupted(plan_folder, number, moment):
     folder = plan_folder / f"{signal.Signals(number).name}-{moment.replace(' ', '-')}"
     folder.mkdir()
     terminal = Terminal()
+    process: subprocess.Popen | None = None
     try:
         process = start(PLAN_LONG_ONLINE if moment == "on-line law" else PLAN, folder, stderr=terminal.slave)
         os.close(terminal.slave)
@@ -183,6 +184,9 @@ def test_plan_interrupted(plan_folder, number, moment):
         stderr = terminal.read()
     finally:
         terminal.close()
+        if process is not None and process.poll() is None:  # a failed wait: not left running
+            process.kill()
+            process.wait()
     plan = folder / "plan.json"
     if number == signal.SIGKILL or moment == "on-line law":
         assert_interrupted(process, stderr, number, "redundo: interrupted")
