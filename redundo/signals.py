@@ -59,12 +59,16 @@ CALLBACK_MODULES: tuple[str, ...] = ("llvmlite.",)
 printed ("Exception ignored on calling ctypes callback function") and dropped: llvmlite's
 object-cache hooks, which run whenever numba loads compiled code from its cache (a run's
 first call of each compiled function). A signal that arrives there is delivered again
-:data:`RETRY` seconds later (to the main thread, where a blocking call returns on it), until
-it lands outside them. Raised inside, a Ctrl-C was lost, and ``simulate --live`` went on to
-serve its run (found under load: 3 SIGINTs of 20 sent as a run started)."""
+:data:`RETRY` seconds later (by SIGALRM, which :func:`graceful` takes while SIGALRM is unused;
+no thread is started in a handler), until it lands outside them. Raised inside, a Ctrl-C was
+lost, and ``simulate --live`` went on to serve its run (found under load: 3 SIGINTs of 20 sent
+as a run started)."""
 
 RETRY = 0.02
 """[s] the wait before a signal that arrived inside a C callback is delivered again."""
+
+_retry: list[int] = []
+"""the signals that arrived inside a C callback, to deliver again (:func:`_alarm`)."""
 
 
 def _in_callback(frame: FrameType | None) -> bool:
@@ -77,13 +81,18 @@ def _in_callback(frame: FrameType | None) -> bool:
 
 
 def _stop(signum: int, frame: FrameType | None) -> None:
-    if _in_callback(frame):  # raised here it would be dropped: delivered again in a moment
-        timer = threading.Timer(RETRY, signal.pthread_kill, (threading.main_thread().ident, signum))
-        timer.daemon = True
-        timer.start()
+    if _in_callback(frame) and signal.getsignal(signal.SIGALRM) is _alarm:
+        _retry.append(signum)  # raised here it would be dropped: delivered again in a moment
+        signal.setitimer(signal.ITIMER_REAL, RETRY)
         return
     _received.append(signum)
     raise KeyboardInterrupt
+
+
+def _alarm(signum: int, frame: FrameType | None) -> None:
+    """SIGALRM within :func:`graceful`: the signal that arrived inside a C callback, again."""
+    if _retry:
+        _stop(_retry.pop(), frame)
 
 
 _deferred: list[list[int]] = []
@@ -130,11 +139,20 @@ def graceful() -> Iterator[None]:
     if not _deferred:
         _received.clear()
     previous = _install(_defer if _deferred else _stop)
+    if signal.getsignal(signal.SIGALRM) == signal.SIG_DFL:  # unused: the retries' timer (_stop)
+        previous[signal.SIGALRM] = signal.SIG_DFL
+        signal.signal(signal.SIGALRM, _alarm)
     try:
         yield
     finally:
+        pending = []
+        if signal.SIGALRM in previous:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
+            pending, _retry[:] = list(_retry), []
         for number, handler in previous.items():
             signal.signal(number, handler)
+        if pending:  # a signal not delivered yet: now, as the previous handlers take it
+            signal.raise_signal(pending[0])
 
 
 def guarded(main: Callable[..., int]) -> Callable[..., int]:
