@@ -24,7 +24,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from helpers import aim
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -280,7 +280,9 @@ def evaluation_matches_reference(robot: Robot, q: np.ndarray, support, objective
     for term, value in reference.terms.items():
         assert ours.terms[term] == pytest.approx(value, rel=1e-12, abs=1e-12 * scale), term
     gscale = max(1.0, float(np.max(np.abs(reference.gradient))))
-    assert np.max(np.abs(ours.gradient - reference.gradient)) <= 1e-12 * gscale
+    # the gradient to test_engine's 1e-11: the CoM outside a one-point support's 5 mm square
+    # puts its term's rows far out on the penalty, where the two sums' orders differ by 1.4e-12
+    assert np.max(np.abs(ours.gradient - reference.gradient)) <= 1e-11 * gscale
     assert np.max(np.abs(ours.task - state.task)) <= 1e-14
     assert np.max(np.abs(ours.task_jacobian - state.task_jacobian)) <= 1e-13
 
@@ -302,6 +304,7 @@ def test_evaluation_equals_reference_planar(biped, case):
 @SETTINGS
 @given(v=arrays(float, 18, elements=st.floats(-0.3, 0.3)),
        corners=arrays(float, (4, 2), elements=st.floats(-0.3, 0.3)))
+@example(v=np.full(18, 1e-9), corners=np.zeros((4, 2)))  # a one-point support (CI drew it)
 def test_evaluation_equals_reference_solo12(solo12, v, corners):
     """Random free-flyer poses (roll and pitch too) and random polygons, degenerate ones
     included (their band is a rectangle)."""
