@@ -249,6 +249,8 @@ def _simulate(args: argparse.Namespace) -> int:
                            **options)
         if bar is not None:
             bar.close()
+        if signals.received():  # a Ctrl-C whose KeyboardInterrupt a library swallowed: the run
+            raise KeyboardInterrupt  # is abandoned whole, as if it had been raised (exit 130)
         status = _report(args, robot, log)
         if live is not None:
             served = _serve_run(live, log)

@@ -50,7 +50,9 @@ class Interrupted(RedundoError):
 
 
 def received() -> bool:
-    """Whether SIGINT or SIGTERM arrived since :func:`graceful` was entered."""
+    """Whether SIGINT or SIGTERM arrived since :func:`graceful` was entered (a command that
+    finishes its work with this true had its KeyboardInterrupt swallowed somewhere, in a
+    library's ``__del__`` or C callback: ``simulate`` then abandons its run whole)."""
     return bool(_received)
 
 
@@ -81,11 +83,11 @@ def _in_callback(frame: FrameType | None) -> bool:
 
 
 def _stop(signum: int, frame: FrameType | None) -> None:
+    _received.append(signum)  # received() says so at once, even if the raise below is swallowed
     if _in_callback(frame) and signal.getsignal(signal.SIGALRM) is _alarm:
         _retry.append(signum)  # raised here it would be dropped: delivered again in a moment
         signal.setitimer(signal.ITIMER_REAL, RETRY)
         return
-    _received.append(signum)
     raise KeyboardInterrupt
 
 

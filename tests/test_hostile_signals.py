@@ -359,3 +359,39 @@ def test_a_signal_inside_a_c_callback_is_delivered_after_it(monkeypatch, number)
             time.sleep(5)  # delivered again to this (main) thread, which wakes from its sleep
         assert time.monotonic() - start < 2.0
         assert signals.received()
+
+
+SWALLOWED = textwrap.dedent("""
+    import gc, os, signal, sys, time
+    from redundo.cli import main
+
+    def swallow(phase, info):  # a gc callback: an exception raised in it is printed and dropped
+        if phase == "start" and not done:
+            done.append(1)
+            signal.raise_signal(signal.SIGINT)  # the handler runs here, its KeyboardInterrupt lost
+
+    done = []
+    def arm(): gc.callbacks.append(swallow)
+    import redundo.simulation.recorder as recorder
+    record = recorder.Recorder.record
+    def record_then_arm(self, k, *args, **kwargs):  # a gc pass during the run
+        if k == 5:
+            arm()
+            gc.collect()
+        return record(self, k, *args, **kwargs)
+    recorder.Recorder.record = record_then_arm
+    sys.exit(main(sys.argv[1:]))
+""")
+
+
+@pytest.mark.slow  # a whole run
+def test_a_swallowed_interrupt_still_abandons_the_run(tmp_path):
+    """A Ctrl-C whose KeyboardInterrupt a library swallows (here a gc callback, as numba's C
+    callbacks or a __del__ do) lets the run go on to its end; simulate then abandons it whole:
+    exit 130, one line, nothing written."""
+    done = subprocess.run([sys.executable, "-c", SWALLOWED, "simulate", "step-prep", "--steps", "40",
+                           "--out", "run.json"], cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert "Exception ignored" in done.stderr and "KeyboardInterrupt" in done.stderr  # it was swallowed
+    assert done.returncode == signals.EXIT_INTERRUPTED, done.stderr
+    assert done.stderr.strip().splitlines()[-1] == "redundo: interrupted"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [], "nothing written"
