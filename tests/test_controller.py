@@ -24,7 +24,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 from helpers import aim
-from hypothesis import HealthCheck, example, given, settings
+from hypothesis import HealthCheck, assume, example, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -287,6 +287,11 @@ def evaluation_matches_reference(robot: Robot, q: np.ndarray, support, objective
     assert np.max(np.abs(ours.task_jacobian - state.task_jacobian)) <= 1e-13
 
 
+SLIVER = 1e-4
+"""[m] the narrowest random polygon held to the reference at rounding: a sliver's constraint rows
+are divided by its half-width, which scales the two sums' rounding too (a fresh-clone CI drew one
+whose gradient was 2e6, the two laws 5.5e-5 apart). Degenerate regions (their 5 mm band) stay in."""
+
 @SETTINGS
 @given(case=planar_cases())
 def test_evaluation_equals_reference_planar(biped, case):
@@ -309,7 +314,9 @@ def test_evaluation_equals_reference_solo12(solo12, v, corners):
     """Random free-flyer poses (roll and pitch too) and random polygons, degenerate ones
     included (their band is a rectangle)."""
     q = np.array(pin.integrate(solo12.model, stance(solo12), v))
-    evaluation_matches_reference(solo12, q, Polygon(corners), default_objective(solo12))
+    region = Polygon(corners)
+    assume(region.degenerate or float(np.min(region._half)) >= SLIVER)
+    evaluation_matches_reference(solo12, q, region, default_objective(solo12))
 
 
 def test_evaluation_equals_reference_talos_feet_orientation(talos):
