@@ -18,9 +18,9 @@ true ones, and the controller's own CoM is kept as ``com_estimate``.
 The statics of the kept steps are solved in batches of :data:`STATICS_BATCH` (the kinematics
 each step read copied until then), in the order of the steps: the same calls as one a step,
 each batch run while the statics' code and data are warm in the caches (one call a step,
-between two controller steps, cost about three times as much). A live viewer's recorder
-(*entries*), one whose plant is not the controller's model, and one given ``batch=1`` solve
-each step's at once; :meth:`Recorder.flush` solves the queued ones now (before the model
+between two controller steps, cost about twice as much: the walk's, 30 against 14 µs). A live
+viewer's recorder (*entries*), one whose plant is not the controller's model, and one given
+``batch=1`` solve each step's at once; :meth:`Recorder.flush` solves the queued ones now (before the model
 changes: a payload event).
 
 A gait's recorder with a plant also logs the ZMP of each step's sample (``zmp``,
