@@ -364,12 +364,15 @@ def test_frame_jacobians_equal_pinocchio(request, robot_name, kinematics):
 
 @pytest.mark.parametrize("robot_name,steps", [("biped", 330), ("solo12", 120), ("talos", 120)])
 def test_compiled_kinematics_step_like_pinocchios(request, robot_name, steps):
-    """The default controller (the compiled kinematics inside the kernel's call) and one on
-    Pinocchio's passes take the same steps, to rounding, along the step-prep."""
+    """The default controller (the compiled kinematics inside the kernel's call, a step's
+    first trial made in the call that gives its direction, q (+) dq compiled) and one on
+    Pinocchio's passes (a call per piece, pin.integrate) take the same steps, to rounding,
+    along the step-prep."""
     robot = request.getfixturevalue(robot_name)
     q0, target = step_prep_target(robot)
     ours, theirs = Controller(robot), Controller(robot, kinematics="pinocchio")
     assert ours._tree is not None and theirs._tree is None
+    assert ours._one_call and not theirs._one_call
     ours.reset(q0)
     theirs.reset(q0)
     statuses = set()

@@ -7,11 +7,14 @@ computes the kinematics (the world joint Jacobians, the placements of the feet, 
 hip frames, the CoM with its Jacobian, and for the gait's terrain term the joint origins, for
 the chassis-only CoM the base's placement: the compiled twin of Pinocchio's passes,
 :mod:`redundo.law.tree`), the feet task, every compiled constraint family's rows, the
-penalty, grad V, the analysis and the gain; a second call, once the target is known, the
-task step, the bound-free minimiser and the QP's box. (With ``kinematics="pinocchio"``, or a
-joint the compiled kinematics do not know, the kinematics are Pinocchio's passes, read into
-preallocated records before the call.) ProxSuite (:class:`~redundo.law.qp.BoundedQP`) only when that
-minimiser is not strictly inside the box.
+penalty, grad V, the analysis and the gain; once the target is known, the task step, the
+bound-free minimiser and the QP's box. A step's usual case is one call: that direction and,
+when the minimiser is strictly inside the box (it is then the step), q (+) dq and the whole
+evaluation there (:func:`~redundo.law.kernel.step.first_trial`); the step control then only
+tests it. (With ``kinematics="pinocchio"``, or a joint the compiled kinematics do not know, the
+kinematics are Pinocchio's passes, read into preallocated records before the call, and each
+piece is its own call.) ProxSuite (:class:`~redundo.law.qp.BoundedQP`) only when that minimiser
+is not strictly inside the box.
 
 The compiled families are those of :mod:`redundo.objective` (CoM in the support region,
 the chassis-only CoM, chassis tilt and height, joint sectors, leg incidence, terrain
@@ -57,7 +60,7 @@ from ..objective.torque import JointTorques
 from ..objective.tracking import PostureTracking
 from ..physics.single_support import support_passes, wrench_components
 from . import kernel
-from .kernel import records
+from .kernel import lie, records
 from .kernel import step as compiled
 from .parameters import SOLVERS, LawParameters, StepStatus, Target
 from .qp import BoundedQP, box_tables
@@ -290,6 +293,13 @@ class Controller:
                 self._tree = kinematic_tree(robot.model, self._frames, robot.feet_frames)
             except TreeError:
                 pass  # a joint the compiled kinematics do not know: Pinocchio's passes
+        self._one_call = self._tree is not None and self._torques is None and not (
+            self._tracking and robot.nq != robot.nv)
+        """whether a step's first trial is made in the call that gives its direction (the
+        compiled kinematics; not with the torque's or a Lie group posture's Pinocchio passes)."""
+        self._shortcut = solver == "law" or p.qp_shortcut
+        """whether a bound-free minimiser strictly inside the box is the step."""
+        self._work = np.zeros((lie.WORK, 3, 3))
         self._task_step, self._free, self._e = np.zeros(nv), np.zeros(nv), np.zeros(m)
         self._lb, self._ub = np.full(nv, -np.inf), np.full(nv, np.inf)
         self._previous = np.zeros(nv)
@@ -508,6 +518,40 @@ class Controller:
         slot.fresh = False
         slot.evaluated_for = (support, target.posture)
 
+    def _first_trial(self, current: _Slot, target: Target, exact: StepStatus) -> Any:
+        """A step's direction and first trial (gain ``current.zeta``) in one compiled call
+        (:func:`redundo.law.kernel.step.first_trial`, the compiled kinematics): False when
+        the current configuration's inputs are not finite (the step is refused); None when a
+        division by zero stopped the trial's evaluation (the step is made again the usual way,
+        which refuses that trial); else (feet error, g . free, (J_W+ J)^T g . free, inside,
+        (made, trial)): made when the bound-free minimiser is the step, trial None when its
+        configuration or V is not finite (as ``trial_at`` gives it)."""
+        assert self._tree is not None
+        slot = self._spare(current, None)
+        self._ensure(slot, self._rows)
+        if self._tracking:
+            slot.posture[:] = target.posture
+        q_next, dq = np.empty(self.robot.nq), np.empty(self.robot.nv)
+        slot.evaluated_for = None  # its buffers are about to change
+        try:
+            done, error, g_free, r_free, inside, ok, total, sigma, damping, zeta, null_norm = (
+                compiled.first_trial(self._tree.record, current.record, slot.record, current.q, target.task,
+                                     current.total, current.zeta, self._support_rows, self._shortcut, dq,
+                                     q_next, self._work))
+        except ZeroDivisionError:
+            return None
+        if done != compiled.EVALUATED:
+            if done == compiled.REFUSED:
+                return False
+            return error, g_free, r_free, inside, (done == compiled.UNUSABLE, None)
+        q_next.flags.writeable = False  # the configuration a slot describes is not to be moved
+        slot.q, slot.state, slot.fresh = q_next, None, False
+        slot.evaluated_for = (target.support, target.posture)
+        slot.ok, slot.total, slot.sigma = ok, total, sigma
+        slot.damping, slot.zeta, slot.null_norm = damping, zeta, null_norm
+        trial = _Trial(dq, exact, slot, total, g_free, r_free) if math.isfinite(total) else None
+        return error, g_free, r_free, inside, (True, trial)
+
     def _kernel_evaluate(self, slot: _Slot, target: Target) -> tuple[bool, float, float, float, float, float]:
         """The kernel's evaluation of *slot* (with the Python constraints' rows, if any):
         (ok, V, sigma, mu^2, zeta, |P g|)."""
@@ -632,26 +676,38 @@ class Controller:
         if target.task.shape != current.task.shape:
             raise InputError(f"feet target has {target.task.size} entries; this robot's task has "
                              f"{current.task.size}")
-        if not (current.ok and compiled.finite_inputs(current.total, current.gradient, current.task_jac,
-                                                      current.task)):
-            # M was not positive definite (a non-finite Jacobian), or V overflowed: refused
-            return self._failed(current, 0, math.nan)
         damping, zeta0 = current.damping, current.zeta
         task_step, free = self._task_step, self._free
-        feet_error, g_free, r_free, inside0 = compiled.direction(current.record, current.q, target.task,
-                                                                 zeta0)
+        exact = StepStatus.OK if damping == 0 else StepStatus.DAMPED
+        # the first trial (gain zeta0) is made here, in the call that gives the direction,
+        # when the kinematics are compiled and the bound-free minimiser is the step
+        made = self._first_trial(current, target, exact) if self._one_call and current.ok else None
+        premade: tuple[bool, _Trial | None] = (False, None)
+        if made is None:
+            if not (current.ok and compiled.finite_inputs(current.total, current.gradient, current.task_jac,
+                                                          current.task)):
+                # M was not positive definite (a non-finite Jacobian), or V overflowed: refused
+                return self._failed(current, 0, math.nan)
+            feet_error, g_free, r_free, inside0 = compiled.direction(current.record, current.q, target.task,
+                                                                     zeta0)
+        elif made is False:
+            return self._failed(current, 0, math.nan)
+        else:
+            feet_error, g_free, r_free, inside0, premade = made
         first = [True]
 
         def trial_at(zeta: float, keep: _Trial | None) -> _Trial | None:
-            if first[0] and zeta == zeta0:
+            if first[0]:  # gain zeta0
+                first[0] = False
+                if premade[0]:
+                    return premade[1]
                 dq_free, slope, task_slope, inside = free.copy(), g_free, r_free, inside0
             else:
                 dq_free = task_step + zeta * current.null_direction
                 slope = task_slope = math.nan
                 inside = (compiled.strictly_inside(dq_free, self._lb, self._ub) if self.solver == "qp"
                           else compiled.all_finite(dq_free))
-            first[0] = False
-            dq, status = self._solve(current, dq_free, inside, zeta, damping)
+            dq, status = self._solve(current, dq_free, inside, zeta, damping, exact)
             if dq is None or not compiled.all_finite(dq):
                 return None
             if dq is not dq_free or slope != slope:
@@ -682,11 +738,10 @@ class Controller:
                            feet_error, current.null_norm, 0.0, StepStatus.SOLVER_FAILED, backtracks,
                            current.damping)
 
-    def _solve(self, current: _Slot, free: np.ndarray, inside: bool, zeta: float,
-               damping: float) -> tuple[np.ndarray | None, StepStatus]:
-        """dq for gain *zeta* (RedundancyLaw.solve and solve_qp): the bound-free minimiser,
-        shortened to the velocity bounds, or the QP."""
-        exact = StepStatus.OK if damping == 0 else StepStatus.DAMPED
+    def _solve(self, current: _Slot, free: np.ndarray, inside: bool, zeta: float, damping: float,
+               exact: StepStatus) -> tuple[np.ndarray | None, StepStatus]:
+        """dq for gain *zeta* (RedundancyLaw.solve and solve_qp): the bound-free minimiser
+        (status *exact*), shortened to the velocity bounds, or the QP."""
         if self.solver == "law":
             return (free, exact) if inside else (None, StepStatus.SOLVER_FAILED)
         if inside:

@@ -4,7 +4,10 @@ direction (compiled twins of :meth:`redundo.law.reference.RedundancyLaw.step`'s 
 A step of :class:`redundo.law.controller.Controller` calls :func:`evaluate_tree` at each
 configuration it tries (the compiled kinematics of :mod:`.kinematics` then the evaluation;
 with Pinocchio's passes instead, :func:`evaluate`, or :func:`rows` then, after the Python
-constraints' rows, :func:`finish`), and :func:`direction` once per target.
+constraints' rows, :func:`finish`), and :func:`direction` once per target. With the compiled
+kinematics, :func:`first_trial` does a step's usual case in one call: the direction and, when
+the bound-free minimiser is the step, the trial configuration and its evaluation (each call
+from Python costs about a microsecond, most of it to pass the records).
 """
 
 from __future__ import annotations
@@ -19,6 +22,7 @@ from .frames import frame_jacobians, point_jacobians
 from .incidence import incidence_rows
 from .joints import joint_rows
 from .kinematics import center_of_mass, frame_placements, joint_origins, placements
+from .lie import integrate
 from .penalty import penalty
 from .records import CHASSIS_COM, COM, HEIGHT, INCIDENCE, JOINTS, TERRAIN, TILT, TORQUE, TRACKING
 from .task import feet_task
@@ -26,8 +30,8 @@ from .terrain import terrain_rows
 from .torque import torque_rows
 from .tracking import tracking_rows
 
-__all__ = ["rows", "finish", "evaluate", "read_tree", "evaluate_tree", "direction", "feet_error", "bounds",
-           "shortening", "strictly_inside",
+__all__ = ["rows", "finish", "evaluate", "read_tree", "evaluate_tree", "direction", "first_trial", "REFUSED",
+           "DIRECTION", "UNUSABLE", "EVALUATED", "feet_error", "bounds", "shortening", "strictly_inside",
            "all_finite"]
 
 
@@ -280,6 +284,38 @@ def direction(slot, q, target, zeta):  # type: ignore[no-untyped-def]
     else:
         inside = all_finite(free)
     return feet_error(slot, target), g_free, r_free, inside
+
+
+REFUSED, DIRECTION, UNUSABLE, EVALUATED = range(4)
+"""What :func:`first_trial` did: refused the step (inputs not finite), gave the direction
+only (the bound-free minimiser is not the step), made a trial that is not finite, or made
+and evaluated the trial."""
+
+
+@njit(cache=True)
+def first_trial(kin, current, trial, q, target, total, zeta, support, shortcut, dq, q_next, work):  # type: ignore[no-untyped-def]  # noqa: E501
+    """A step's first trial in one call, with the compiled kinematics *kin*: whether *current*'s
+    inputs are finite (:func:`finite_inputs`, V = *total*), then :func:`direction` at q for
+    *target* and gain *zeta* and, when the bound-free minimiser is strictly inside the box and
+    *shortcut* (it is then the step: the closed form, or the QP's shortcut), dq = that
+    minimiser, q_next = q (+) dq (:func:`redundo.law.kernel.lie.integrate`, *work* its
+    workspace) and *trial*'s evaluation at q_next (:func:`evaluate_tree`; not when q_next is
+    not finite). Returns (what it did: :data:`REFUSED` ... :data:`EVALUATED`, feet error,
+    g . free, (J_W+ J)^T g . free, inside, then at q_next when evaluated: ok, V, sigma, mu^2,
+    zeta, |P g|)."""
+    if not finite_inputs(total, current.gradient, current.task_jac, current.task):
+        return REFUSED, np.nan, np.nan, np.nan, False, False, np.nan, -1.0, 0.0, 0.0, 0.0
+    error, g_free, r_free, inside = direction(current, q, target, zeta)
+    if not (inside and shortcut):
+        return DIRECTION, error, g_free, r_free, inside, False, np.nan, -1.0, 0.0, 0.0, 0.0
+    free = current.model.free
+    for j in range(dq.shape[0]):
+        dq[j] = free[j]
+    integrate(kin.kind, kin.iq, kin.iv, q, dq, q_next, work)
+    if not all_finite(q_next):
+        return UNUSABLE, error, g_free, r_free, inside, False, np.nan, -1.0, 0.0, 0.0, 0.0
+    ok, value, sigma, damping, gain, null_norm, _ = evaluate_tree(kin, trial, q_next, support, True)
+    return EVALUATED, error, g_free, r_free, inside, ok, value, sigma, damping, gain, null_norm
 
 
 @njit(cache=True)
