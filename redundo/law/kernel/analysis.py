@@ -118,20 +118,22 @@ def prepare(model, slot, nrows):  # type: ignore[no-untyped-def]
     # the gain: gain_safety / trace(P H_GN), P = W^-1 - W^-1 J^T M^-1 J W^-1, so that
     # trace(P H_GN) = sum_k c_k (ds_k^T W^-1 ds_k - |X ds_k|^2) with X = L^-1 J W^-1. Many
     # rows have one non-zero entry (joint sectors): |X ds_k|^2 is then a column norm of X.
-    X, norms = slot.X, np.empty(nv)
-    for j in range(nv):
-        for i in range(m):
-            acc = JW[i, j]
-            for k in range(i):
-                acc -= L[i, k] * X[k, j]
-            X[i, j] = acc / L[i, i]
-        acc = 0.0
-        for i in range(m):
-            acc += X[i, j] * X[i, j]
-        norms[j] = acc
+    X, norms = slot.X, np.zeros(nv)
+    for i in range(m):  # X = L^-1 J W^-1 by rows, every column at once
+        for j in range(nv):
+            X[i, j] = JW[i, j]
+        for k in range(i):
+            c = L[i, k]
+            for j in range(nv):
+                X[i, j] -= c * X[k, j]
+        d = L[i, i]
+        for j in range(nv):
+            X[i, j] /= d
+            norms[j] += X[i, j] * X[i, j]
     bound = 0.0
     ds, curvature = slot.ds, slot.curvature
     nonzero = np.empty(nv, dtype=np.int64)
+    products = np.empty(m)
     for k in range(nrows):
         c = curvature[k]
         if c == 0.0:
@@ -147,13 +149,16 @@ def prepare(model, slot, nrows):  # type: ignore[no-untyped-def]
         if count == 1:
             j = nonzero[0]
             quad -= norms[j] * ds[k, j] * ds[k, j]
-        else:
+        else:  # each X_i . ds_k over the row's entries in order, every i at once
             for i in range(m):
-                acc = 0.0
-                for n in range(count):
-                    j = nonzero[n]
-                    acc += X[i, j] * ds[k, j]
-                quad -= acc * acc
+                products[i] = 0.0
+            for n in range(count):
+                j = nonzero[n]
+                d = ds[k, j]
+                for i in range(m):
+                    products[i] += X[i, j] * d
+            for i in range(m):
+                quad -= products[i] * products[i]
         bound += c * quad
     zeta = model.zeta_max
     if bound > 0.0:
