@@ -181,21 +181,23 @@ def controller_run(robot: Robot, solver: str, steps: int, parameters: LawParamet
     return once
 
 
-BREAKDOWN = ("kinematics", "kernel_evaluate", "kernel_direction_box", "step")
+BREAKDOWN = ("kernel_evaluate", "kernel_first_trial", "step")
 
 
 def breakdown_run(robot: Robot, steps: int) -> Measure:
     """Where the controller's step goes, part by part along the same run (each part timed
-    on its own at the run's configurations): a new configuration's set-up (with Pinocchio's
-    passes, those passes and their reads; with the compiled kinematics, the default, only
-    the bookkeeping: the kinematics are in the evaluation), the compiled evaluation
-    (kinematics, V, grad V, analysis, gain), the task step and box, and the whole step (the
-    rest, Python, is the whole step minus the three)."""
+    on its own at the run's configurations, its call from Python included): the compiled
+    evaluation of one configuration (kinematics, V, grad V, analysis, gain), the step's one
+    compiled call (its direction, q (+) dq and that evaluation at q (+) dq) and the whole step
+    (the rest, Python, is the whole step minus that call)."""
     q0, target = _problem(robot)
     from .law.controller import Controller
     from .law.kernel import step as compiled
 
     controller = Controller(robot)
+    tree = controller._tree
+    assert tree is not None and controller._one_call, "the bench's robots have compiled kinematics"
+    nq, nv = robot.nq, robot.nv
 
     def once() -> Series:
         parts: Series = {name: [] for name in BREAKDOWN}
@@ -203,16 +205,17 @@ def breakdown_run(robot: Robot, steps: int) -> Measure:
         for _ in range(steps):
             slot = controller._ready(target)
             spare = controller._spare(slot, None)
+            spare.evaluated_for = None  # its buffers are overwritten here
             t0 = time.perf_counter_ns()
-            controller._kinematics(spare, slot.q)
+            compiled.evaluate_tree(tree.record, spare.record, slot.q, controller._support_rows, True)
             t1 = time.perf_counter_ns()
-            controller._evaluate(spare, target)
+            compiled.first_trial(tree.record, slot.record, spare.record, slot.q, target.task, slot.total,
+                                 slot.zeta, controller._support_rows, controller._shortcut, np.empty(nv),
+                                 np.empty(nq), controller._work)
             t2 = time.perf_counter_ns()
-            compiled.direction(slot.record, slot.q, target.task, 0.0)
-            t3 = time.perf_counter_ns()
             controller.step(target)
-            t4 = time.perf_counter_ns()
-            for name, dt in zip(BREAKDOWN, (t1 - t0, t2 - t1, t3 - t2, t4 - t3), strict=True):
+            t3 = time.perf_counter_ns()
+            for name, dt in zip(BREAKDOWN, (t1 - t0, t2 - t1, t3 - t2), strict=True):
                 parts[name].append(dt)
         return parts
 
@@ -378,8 +381,8 @@ def _robot_result(runs: dict[str, list[Series]], robot: Robot) -> dict[str, Any]
     for name in ("redundo_qp", "redundo_qp_proxsuite", "redundo_law", "reference_qp"):
         out[name] = _stats(_merged(runs[name]))
     parts = {name: _stats(_merged(runs["breakdown"], name)) for name in BREAKDOWN}
-    rest = [d - a - b - c for run in runs["breakdown"]
-            for a, b, c, d in zip(*(run[name] for name in BREAKDOWN), strict=True)]
+    rest = [whole - call for run in runs["breakdown"]
+            for call, whole in zip(run["kernel_first_trial"], run["step"], strict=True)]
     parts["python_rest"] = _stats(rest)
     out["breakdown"] = parts
     ours = runs["redundo_qp"]
@@ -556,10 +559,9 @@ def markdown(result: dict[str, Any]) -> str:
     lines = ["| median [p25, p75]; ratio: median [range] over the rounds | " + " | ".join(columns) + " |",
              "|---|" + "---|" * len(columns)]
     lines += [f"| {label(name)} | " + " | ".join(cells) + " |" for name, cells in rows]
-    labels = {"kinematics": "a new configuration's set-up", "kernel_evaluate":
-              "compiled kinematics, V, ∇V, analysis, gain",
-              "kernel_direction_box": "compiled task step and box", "step": "whole step",
-              "python_rest": "the rest (Python)"}
+    labels = {"kernel_evaluate": "a configuration's compiled kinematics, V, ∇V, analysis, gain",
+              "kernel_first_trial": "the step's compiled call (direction, q ⊕ dq and its evaluation)",
+              "step": "whole step", "python_rest": "the rest (Python)"}
     robots = result["robots"]
     parts = list(next(iter(robots.values()))["breakdown"])
     lines += ["", "| redundo qp step, part by part (median) | " + " | ".join(labels.get(k, k) for k in parts)

@@ -23,8 +23,7 @@ def test_benchmark_runs_and_reports_every_figure_per_robot():
         for key in ("floor", "redundo_qp", "redundo_qp_proxsuite", "redundo_law", "reference_qp", "breakdown",
                     "pink", "ratios"):
             assert key in robot, (name, key)
-        assert set(robot["breakdown"]) == {"kinematics", "kernel_evaluate", "kernel_direction_box", "step",
-                                           "python_rest"}
+        assert set(robot["breakdown"]) == {"kernel_evaluate", "kernel_first_trial", "step", "python_rest"}
         assert robot["redundo_qp"]["n"] == 3 * 2 and robot["breakdown"]["step"]["n"] == 3 * 2
         assert robot["floor"]["floor"]["n"] >= 3 * 2, "at least one QP per step is replayed"
         ratios = robot["ratios"]
