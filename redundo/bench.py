@@ -207,9 +207,9 @@ def breakdown_run(robot: Robot, steps: int) -> Measure:
             spare = controller._spare(slot, None)
             spare.evaluated_for = None  # its buffers are overwritten here
             t0 = time.perf_counter_ns()
-            compiled.evaluate_tree(tree.record, spare.record, slot.q, controller._support_rows, True)
+            compiled.evaluate_tree(tree.record, spare.record, slot.qk, controller._support_rows, True)
             t1 = time.perf_counter_ns()
-            compiled.first_trial(tree.record, slot.record, spare.record, slot.q, target.task, slot.total,
+            compiled.first_trial(tree.record, slot.record, spare.record, slot.qk, target.task, slot.total,
                                  slot.zeta, controller._support_rows, controller._shortcut, np.empty(nv),
                                  np.empty(nq), controller._work)
             t2 = time.perf_counter_ns()

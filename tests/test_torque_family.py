@@ -149,3 +149,22 @@ def test_the_torque_family_keeps_heavy_legs_within_their_limits(heavy_legs):
     assert "torque" in on.steps[0]["penalty"] and "torque" not in off.steps[0]["penalty"]
     worst = int(np.argmax(off["torque_ratio"]))
     assert np.max(np.abs(off["q"][worst] - on["q"][worst])) > 0.05, "the family changed the posture"
+
+
+@settings(deadline=None, max_examples=200)
+@given(n=st.integers(1, 6), k=st.integers(1, 20), seed=st.integers(0, 2**32 - 1))
+def test_the_compiled_twins_square_solve_is_numpys(n, k, seed):
+    """The kernel's small solve (partial pivoting, in place) gives numpy.linalg.solve's answer
+    on any well-conditioned square system (B_b of a sole is one: 3 x 3 planar, 6 x 6 in 3D)."""
+    from redundo.law.kernel.torque import _solve_square
+
+    rng = np.random.default_rng(seed)
+    M = rng.standard_normal((n, n))
+    if np.linalg.cond(M) > 1e6:
+        M += 10.0 * np.eye(n)  # keep to the well-conditioned: the comparison is of rounding
+    R = rng.standard_normal((n, k))
+    expected = np.linalg.solve(M, R)
+    work, out = M.copy(), R.copy()
+    _solve_square(work, out)
+    scale = np.linalg.cond(M) * max(1.0, float(np.max(np.abs(expected))))
+    assert np.max(np.abs(out - expected)) <= 1e-14 * scale

@@ -225,6 +225,8 @@ class _Slot:
         """the feet frames' rows of H and jac (their first rows), for :attr:`Readout.kinematics`."""
         self.resize(capacity, nv)
         self.q = np.zeros(nq)
+        """the configuration (read-only), a view of :attr:`qk`, the array the kernel is given."""
+        self.qk = self.q
         self.state: KinematicState | None = None
         """the full state, for the Python constraints (built only when there are some)."""
         self.fresh = False
@@ -456,8 +458,8 @@ class Controller:
         the only Pinocchio calls of a configuration (``data.J`` is read by the next
         :meth:`_evaluate`, which must follow)."""
         if self._tree is not None:
-            q.flags.writeable = False
-            slot.q, slot.state, slot.fresh, slot.evaluated_for = q, None, True, None
+            self._hold(slot, q)
+            slot.state, slot.fresh, slot.evaluated_for = None, True, None
             return
         model, data = self.robot.model, self._data
         pin.computeJointJacobians(model, data, q)
@@ -472,11 +474,21 @@ class Controller:
                 origin[j] = oMi[j + 2].translation
         if self._chassis_com or len(self._read_frames) < len(self._frames):
             slot.base_H[:] = data.oMi[1].homogeneous
-        q.flags.writeable = False  # the configuration a slot describes is not to be moved
-        slot.q = q
-        slot.state = state_from_data(self.robot, q, data) if self._python else None
+        self._hold(slot, q)
+        slot.state = state_from_data(self.robot, slot.q, data) if self._python else None
         slot.fresh = True
         slot.evaluated_for = None
+
+    @staticmethod
+    def _hold(slot: _Slot, q: np.ndarray) -> None:
+        """*q*, a new array of the controller's own, as *slot*'s configuration: ``slot.qk`` is
+        q, what the kernel's calls are given (writable: one array type in every call, where a
+        read-only one would compile each function a second time), ``slot.q`` a read-only view
+        of it, what the controller hands out (the configuration a slot describes is not to be
+        moved)."""
+        view = q.view()
+        view.flags.writeable = False
+        slot.qk, slot.q = q, view
 
     def _evaluate(self, slot: _Slot, target: Target) -> None:
         """V, grad V and the analysis at *slot*'s kinematics, for *target*'s support (and posture)."""
@@ -535,7 +547,7 @@ class Controller:
         slot.evaluated_for = None  # its buffers are about to change
         try:
             done, error, g_free, r_free, inside, ok, total, sigma, damping, zeta, null_norm = (
-                compiled.first_trial(self._tree.record, current.record, slot.record, current.q, target.task,
+                compiled.first_trial(self._tree.record, current.record, slot.record, current.qk, target.task,
                                      current.total, current.zeta, self._support_rows, self._shortcut, dq,
                                      q_next, self._work))
         except ZeroDivisionError:
@@ -544,8 +556,8 @@ class Controller:
             if done == compiled.REFUSED:
                 return False
             return error, g_free, r_free, inside, (done == compiled.UNUSABLE, None)
-        q_next.flags.writeable = False  # the configuration a slot describes is not to be moved
-        slot.q, slot.state, slot.fresh = q_next, None, False
+        self._hold(slot, q_next)
+        slot.state, slot.fresh = None, False
         slot.evaluated_for = (target.support, target.posture)
         slot.ok, slot.total, slot.sigma = ok, total, sigma
         slot.damping, slot.zeta, slot.null_norm = damping, zeta, null_norm
@@ -559,7 +571,7 @@ class Controller:
             extra = [(c, *c.evaluate(slot.state, target)) for c in self._python]  # type: ignore[arg-type]
             rows = self._rows + sum(len(v) for _, v, _ in extra)
             self._ensure(slot, rows)
-            n = compiled.rows(slot.record, slot.q, self._support_rows, slot.fresh)
+            n = compiled.rows(slot.record, slot.qk, self._support_rows, slot.fresh)
             term_index = {t: k for k, t in enumerate(self.terms)}
             for c, values, jacobian in extra:
                 k = len(values)
@@ -572,10 +584,10 @@ class Controller:
             return compiled.finish(slot.record, n)  # type: ignore[no-any-return]
         self._ensure(slot, self._rows)
         if self._tree is not None:
-            *result, _ = compiled.evaluate_tree(self._tree.record, slot.record, slot.q, self._support_rows,
+            *result, _ = compiled.evaluate_tree(self._tree.record, slot.record, slot.qk, self._support_rows,
                                                 slot.fresh)
         else:
-            *result, _ = compiled.evaluate(slot.record, slot.q, self._support_rows, slot.fresh)
+            *result, _ = compiled.evaluate(slot.record, slot.qk, self._support_rows, slot.fresh)
         return tuple(result)  # type: ignore[return-value]
 
     @property
@@ -688,7 +700,7 @@ class Controller:
                                                           current.task)):
                 # M was not positive definite (a non-finite Jacobian), or V overflowed: refused
                 return self._failed(current, 0, math.nan)
-            feet_error, g_free, r_free, inside0 = compiled.direction(current.record, current.q, target.task,
+            feet_error, g_free, r_free, inside0 = compiled.direction(current.record, current.qk, target.task,
                                                                      zeta0)
         elif made is False:
             return self._failed(current, 0, math.nan)
@@ -716,7 +728,7 @@ class Controller:
             slot = self._spare(current, None if keep is None else keep.slot)
             self._kinematics(slot, pin.integrate(self.robot.model, current.q, dq))  # q (+) dq
             self._evaluate(slot, target)
-            if not (math.isfinite(slot.total) and compiled.all_finite(slot.q)):
+            if not (math.isfinite(slot.total) and compiled.all_finite(slot.qk)):
                 return None  # an overflow at q (+) dq: never taken
             return _Trial(dq, status, slot, slot.total, slope, task_slope)
 
@@ -748,7 +760,7 @@ class Controller:
             if self.parameters.qp_shortcut:
                 return free, exact
         else:
-            alpha = compiled.shortening(current.record, current.q, free)
+            alpha = compiled.shortening(current.record, current.qk, free)
             if alpha > 0.0:
                 return alpha * free, StepStatus.BOUND_ACTIVE if damping == 0 else StepStatus.DAMPED
         return self._qp.solve(current.task_jac, self._e, zeta * current.gradient, self._lb, self._ub, damping,
