@@ -361,8 +361,8 @@ def test_a_signal_inside_a_c_callback_is_delivered_after_it(monkeypatch, number)
         assert signals.received()
 
 
-SWALLOWED = textwrap.dedent("""
-    import gc, os, signal, sys, time
+SWALLOW = textwrap.dedent("""
+    import gc, signal, sys
     from redundo.cli import main
 
     def swallow(phase, info):  # a gc callback: an exception raised in it is printed and dropped
@@ -371,6 +371,11 @@ SWALLOWED = textwrap.dedent("""
             signal.raise_signal(signal.SIGINT)  # the handler runs here, its KeyboardInterrupt lost
 
     done = []
+""")
+"""A command's script whose first gc pass after ``gc.callbacks.append(swallow)`` raises SIGINT
+inside a gc callback, where its KeyboardInterrupt is lost."""
+
+SWALLOWED = SWALLOW + textwrap.dedent("""
     def arm(): gc.callbacks.append(swallow)
     import redundo.simulation.recorder as recorder
     record = recorder.Recorder.record
@@ -395,3 +400,34 @@ def test_a_swallowed_interrupt_still_abandons_the_run(tmp_path):
     assert done.returncode == signals.EXIT_INTERRUPTED, done.stderr
     assert done.stderr.strip().splitlines()[-1] == "redundo: interrupted"
     assert sorted(p.name for p in tmp_path.iterdir()) == [], "nothing written"
+
+
+SWALLOWED_IN_PLAN = SWALLOW + textwrap.dedent("""
+    import redundo.planner.compiled as compiled
+    gradient = compiled.CompiledProblem.gradient
+    calls = []
+    def gradient_then_arm(self, *args, **kwargs):  # a gc pass during the optimisation
+        calls.append(1)
+        if len(calls) == 3:
+            gc.callbacks.append(swallow)
+            gc.collect()
+        return gradient(self, *args, **kwargs)
+    compiled.CompiledProblem.gradient = gradient_then_arm
+    sys.exit(main(sys.argv[1:]))
+""")
+
+
+@pytest.mark.slow  # an optimised plan
+def test_a_swallowed_interrupt_still_stops_the_plan(tmp_path):
+    """A Ctrl-C whose KeyboardInterrupt a library swallows during the optimisation stops the
+    plan at its next evaluation as if it had been raised: exit 130, the best plan so far
+    written whole, its status ``interrupted`` (without the check it optimises on to convergence
+    and exits 0)."""
+    done = subprocess.run([sys.executable, "-c", SWALLOWED_IN_PLAN, "plan", "climb-step", "--max-iterations",
+                           "100000", "--out", "plan.json"], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=600)
+    assert "Exception ignored" in done.stderr and "KeyboardInterrupt" in done.stderr  # it was swallowed
+    assert done.returncode == signals.EXIT_INTERRUPTED, done.stderr
+    assert "interrupted: the best plan so far is written" in done.stderr
+    written = read_plan(tmp_path / "plan.json")
+    assert written.header["status"] == "interrupted" and written.header["iterations"] <= 3

@@ -21,7 +21,10 @@ exact gradient, ``memory`` correction pairs.
 - ``line_search_failed``: no step along -g decreased the cost (with the paper's adjoint,
   -g stops being a descent direction near its fixed point);
 - ``target_reached``: the cost went below ``target`` (to compare solvers at equal cost);
-- ``interrupted``: Ctrl-C (KeyboardInterrupt): the best plan so far is returned, whole.
+- ``interrupted``: Ctrl-C (KeyboardInterrupt): the best plan so far is returned, whole. Also
+  when the signal arrived but its KeyboardInterrupt was swallowed (a library's ``__del__`` or
+  C callback): each iteration (gradient method) and evaluation (L-BFGS) first asks
+  :func:`redundo.signals.received`.
 
 Each counts its forward passes (cost only, or cost then gradient) and backward passes;
 an L-BFGS evaluation is one of each. Both take any :class:`Problem`: the compiled one
@@ -39,6 +42,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from .. import signals
 from ..errors import InputError
 from .adjoint import ADJOINTS
 from .errors import PlanError
@@ -143,6 +147,13 @@ def _check_adjoint(adjoint: str) -> None:
         raise InputError(f"adjoint {adjoint!r}; valid: {sorted(ADJOINTS)}")
 
 
+def _raise_if_interrupted() -> None:
+    """Raise KeyboardInterrupt if SIGINT or SIGTERM arrived and its KeyboardInterrupt was lost
+    (a library swallowed it): the optimiser then stops as ``interrupted``, as for one raised."""
+    if signals.received():
+        raise KeyboardInterrupt
+
+
 def gradient_method(problem: Problem, controls: np.ndarray, *, adjoint: str = "exact",
                     parameters: SolverParameters | None = None,
                     progress: Progress | None = None) -> PlanResult:
@@ -168,6 +179,7 @@ def gradient_method(problem: Problem, controls: np.ndarray, *, adjoint: str = "e
             status = "converged"
             message = f"|g|_inf = {gnorm:.3g} <= gtol at the start"
         while status == "iterations" and iteration < p.iterations:
+            _raise_if_interrupted()
             if p.target is not None and rollout.cost <= p.target:
                 status, message = "target_reached", f"cost {rollout.cost:.10g} <= target {p.target:.10g}"
                 break
@@ -242,6 +254,7 @@ def lbfgs(problem: Problem, controls: np.ndarray, *, parameters: SolverParameter
         progress(0, first.cost, math.nan)
 
     def evaluate(x: np.ndarray) -> tuple[float, np.ndarray]:
+        _raise_if_interrupted()
         run.forward += 1
         try:
             rollout = problem.rollout(x.reshape(shape))
