@@ -418,16 +418,22 @@ SWALLOWED_IN_PLAN = SWALLOW + textwrap.dedent("""
 
 
 @pytest.mark.slow  # an optimised plan
-def test_a_swallowed_interrupt_still_stops_the_plan(tmp_path):
+@pytest.mark.parametrize("command,line", [
+    (["climb-step", "--max-iterations", "100000"], "interrupted: the best plan so far is written"),
+    (["walk", "--periodic"], "interrupted: the cycle planned so far is written"),
+], ids=["plan", "periodic"])
+def test_a_swallowed_interrupt_still_stops_the_plan(tmp_path, command, line):
     """A Ctrl-C whose KeyboardInterrupt a library swallows during the optimisation stops the
     plan at its next evaluation as if it had been raised: exit 130, the best plan so far
-    written whole, its status ``interrupted`` (without the check it optimises on to convergence
-    and exits 0)."""
-    done = subprocess.run([sys.executable, "-c", SWALLOWED_IN_PLAN, "plan", "climb-step", "--max-iterations",
-                           "100000", "--out", "plan.json"], cwd=tmp_path, capture_output=True, text=True,
-                          timeout=600)
+    written whole, its status ``interrupted``. (Without the check the plan optimises on to
+    convergence and exits 0; the periodic cycle's augmented Lagrangian, without its own, went
+    on to its next outer iterations and exited 0 too.)"""
+    done = subprocess.run([sys.executable, "-c", SWALLOWED_IN_PLAN, "plan", *command, "--out", "plan.json"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=600)
     assert "Exception ignored" in done.stderr and "KeyboardInterrupt" in done.stderr  # it was swallowed
     assert done.returncode == signals.EXIT_INTERRUPTED, done.stderr
-    assert "interrupted: the best plan so far is written" in done.stderr
+    assert line in done.stderr
     written = read_plan(tmp_path / "plan.json")
-    assert written.header["status"] == "interrupted" and written.header["iterations"] <= 3
+    assert written.header["status"] == "interrupted"
+    if "--periodic" not in command:
+        assert written.header["iterations"] <= 3

@@ -221,7 +221,8 @@ def _periodic_command(args: argparse.Namespace, robot: Robot, options: dict[str,
     print(f"  end of cycle - (start + stride): {plan.residual:.2e} (|.|_inf)")
     print(f"  cost of the cycle: plan {plan.cost:.6f}, on-line law {plan.online_cost.total:.6f} "
           f"({gain:.4f} lower, {100 * gain / plan.online_cost.total:.3f} %)")
-    if args.compare_cycles is not None:
+    interrupted = plan.result.status == "interrupted"
+    if args.compare_cycles is not None and not interrupted:
         from .periodic import compare_cycles
 
         comparison = compare_cycles(plan, args.compare_cycles)
@@ -232,7 +233,11 @@ def _periodic_command(args: argparse.Namespace, robot: Robot, options: dict[str,
     if args.out is not None:
         write_plan(args.out, plan.document())
         print(f"wrote {args.out}")
-    return 0
+    if interrupted:
+        print("interrupted: " + ("the cycle planned so far is written" if args.out is not None
+                                 else "no --out given, nothing written"), file=sys.stderr)
+        return ExitStatus.INTERRUPTED
+    return ExitStatus.DONE
 
 
 def track_run(plan_path: str | Path, robot: Robot, scenario: str, options: dict[str, Any], *,

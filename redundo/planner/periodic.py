@@ -245,7 +245,7 @@ def _periodic_solve(problem: CompiledProblem, controls: np.ndarray, shift: np.nd
         residual = float(np.max(np.abs(c)))
         history.append({"cost": float(rollout.cost - rollout.terminal), "residual": residual,
                         "mu": float(weights.max()), "iterations": result.iterations})
-        if residual <= tolerance:
+        if residual <= tolerance or result.status == "interrupted":  # Ctrl-C: the cycle so far
             break
         multiplier = multiplier + weights * c
         if residual > 0.25 * previous:
