@@ -41,7 +41,11 @@ EXIT_INTERRUPTED = 130
 
 _received: list[int] = []
 """the signals received while :func:`graceful` was in force (for code that must tell an
-interruption from a failure it causes, e.g. a worker process killed by the same signal)."""
+interruption from a failure it causes, e.g. a worker process killed by the same signal);
+forgotten when the outermost :func:`graceful` ends."""
+
+_depth = [0]
+"""the :func:`graceful` blocks entered and not yet left (main thread)."""
 
 
 class Interrupted(RedundoError):
@@ -52,8 +56,10 @@ class Interrupted(RedundoError):
 def received() -> bool:
     """Whether SIGINT or SIGTERM arrived since :func:`graceful` was entered (a command that
     finishes its work with this true had its KeyboardInterrupt swallowed somewhere, in a
-    library's ``__del__`` or C callback: ``simulate`` then abandons its run whole)."""
-    return bool(_received)
+    library's ``__del__`` or C callback: ``simulate`` then abandons its run whole, a plan
+    stops). Always False outside :func:`graceful`: a signal of an earlier command in the same
+    process does not stop library code called since."""
+    return _depth[0] > 0 and bool(_received)
 
 
 CALLBACK_MODULES: tuple[str, ...] = ("llvmlite.",)
@@ -144,9 +150,13 @@ def graceful() -> Iterator[None]:
     if signal.getsignal(signal.SIGALRM) == signal.SIG_DFL:  # unused: the retries' timer (_stop)
         previous[signal.SIGALRM] = signal.SIG_DFL
         signal.signal(signal.SIGALRM, _alarm)
+    _depth[0] += 1
     try:
         yield
     finally:
+        _depth[0] -= 1
+        if _depth[0] == 0:
+            _received.clear()
         pending = []
         if signal.SIGALRM in previous:
             signal.setitimer(signal.ITIMER_REAL, 0.0)

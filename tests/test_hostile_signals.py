@@ -313,6 +313,9 @@ def test_sigterm_is_a_keyboard_interrupt_only_within_graceful():
             time.sleep(1)  # the handler runs at the next instruction
         assert signals.received()
     assert signal.getsignal(signal.SIGTERM) is before
+    # forgotten once out: library code called later in the process (a plan's L-BFGS asks
+    # received() at each evaluation) is not stopped by this command's signal
+    assert not signals.received()
 
 
 CALLBACKS = textwrap.dedent("""
