@@ -208,15 +208,19 @@ def test_plan_runs_after_its_interruptions(plan_folder):
 
 
 # --------------------------------------------------------------------------- sweep
-GRID = """
+ROWS = 16
+GRID = f"""
     format = 1
     [grid]
-    link_length = [0.2, 0.21, 0.22, 0.23, 0.24, 0.25, 0.26, 0.27]
+    link_length = {[round(0.2 + 0.005 * i, 3) for i in range(ROWS)]}
     [scenario]
     steps = 2000
 """
 # 2000 steps a row: with 400 the SIGTERM-1-job case failed once in a loaded two-worker run after
-# the statics got faster (rows that short leave little time between the second row and the last)
+# the statics got faster (rows that short leave little time between the second row and the last).
+# A row stops when stationary, so its steps do not make it longer: 16 rows. With 8 (about 0.25 s
+# a row here, 1.5 s after the second) the same case failed once more in a loaded run after the
+# controller's step got faster.
 
 
 @pytest.mark.slow  # a sweep interrupted, then resumed
@@ -240,14 +244,14 @@ def test_sweep_interrupted_then_resumed(tmp_path, number, jobs):
     else:
         assert not journal.exists(), "the journal is folded into the table"
         _, kept = read_table(out)
-        assert f"{len(kept)} of 8 rows are in" in stderr and "--resume" in stderr, stderr
-    assert 2 <= len(kept) < 8 and leftovers(tmp_path) == []
+        assert f"{len(kept)} of {ROWS} rows are in" in stderr and "--resume" in stderr, stderr
+    assert 2 <= len(kept) < ROWS and leftovers(tmp_path) == []
     resumed = subprocess.run([sys.executable, "-m", "redundo.cli", *argv, "--resume"], cwd=tmp_path,
                              capture_output=True, text=True, timeout=600)
     assert resumed.returncode == 0, resumed.stderr
-    assert f"; {8 - len(kept)} run now;" in resumed.stdout, resumed.stdout
+    assert f"; {ROWS - len(kept)} run now;" in resumed.stdout, resumed.stdout
     _, rows = read_table(out)
-    assert [r["task"] for r in rows] == list(range(8)) and not journal.exists()
+    assert [r["task"] for r in rows] == list(range(ROWS)) and not journal.exists()
 
 
 def test_sweep_interrupted_before_it_starts(tmp_path):
