@@ -249,8 +249,7 @@ def _simulate(args: argparse.Namespace) -> int:
                            **options)
         if bar is not None:
             bar.close()
-        if signals.received():  # a Ctrl-C whose KeyboardInterrupt a library swallowed: the run
-            raise KeyboardInterrupt  # is abandoned whole, as if it had been raised (exit 130)
+        signals.raise_if_received()  # a swallowed Ctrl-C: the run is abandoned whole (exit 130)
         status = _report(args, robot, log)
         if live is not None:
             served = _serve_run(live, log)

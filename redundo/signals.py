@@ -34,7 +34,8 @@ from typing import Any
 
 from .errors import RedundoError
 
-__all__ = ["Interrupted", "EXIT_INTERRUPTED", "graceful", "guarded", "run", "received"]
+__all__ = ["Interrupted", "EXIT_INTERRUPTED", "graceful", "guarded", "run", "received",
+           "raise_if_received"]
 
 EXIT_INTERRUPTED = 130
 """the exit status of an interrupted command (128 + SIGINT)."""
@@ -60,6 +61,13 @@ def received() -> bool:
     stops). Always False outside :func:`graceful`: a signal of an earlier command in the same
     process does not stop library code called since."""
     return _depth[0] > 0 and bool(_received)
+
+
+def raise_if_received() -> None:
+    """Raise KeyboardInterrupt if :func:`received`: a command's backstop for a Ctrl-C whose
+    KeyboardInterrupt a library swallowed (the work then stops as if it had been raised)."""
+    if received():
+        raise KeyboardInterrupt
 
 
 CALLBACK_MODULES: tuple[str, ...] = ("llvmlite.",)

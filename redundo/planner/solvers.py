@@ -147,13 +147,6 @@ def _check_adjoint(adjoint: str) -> None:
         raise InputError(f"adjoint {adjoint!r}; valid: {sorted(ADJOINTS)}")
 
 
-def _raise_if_interrupted() -> None:
-    """Raise KeyboardInterrupt if SIGINT or SIGTERM arrived and its KeyboardInterrupt was lost
-    (a library swallowed it): the optimiser then stops as ``interrupted``, as for one raised."""
-    if signals.received():
-        raise KeyboardInterrupt
-
-
 def gradient_method(problem: Problem, controls: np.ndarray, *, adjoint: str = "exact",
                     parameters: SolverParameters | None = None,
                     progress: Progress | None = None) -> PlanResult:
@@ -179,7 +172,7 @@ def gradient_method(problem: Problem, controls: np.ndarray, *, adjoint: str = "e
             status = "converged"
             message = f"|g|_inf = {gnorm:.3g} <= gtol at the start"
         while status == "iterations" and iteration < p.iterations:
-            _raise_if_interrupted()
+            signals.raise_if_received()
             if p.target is not None and rollout.cost <= p.target:
                 status, message = "target_reached", f"cost {rollout.cost:.10g} <= target {p.target:.10g}"
                 break
@@ -254,7 +247,7 @@ def lbfgs(problem: Problem, controls: np.ndarray, *, parameters: SolverParameter
         progress(0, first.cost, math.nan)
 
     def evaluate(x: np.ndarray) -> tuple[float, np.ndarray]:
-        _raise_if_interrupted()
+        signals.raise_if_received()
         run.forward += 1
         try:
             rollout = problem.rollout(x.reshape(shape))
