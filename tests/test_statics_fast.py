@@ -23,6 +23,7 @@ from hypothesis.extra.numpy import arrays
 
 from redundo.model.robot import Robot
 from redundo.model.stance import stance
+from redundo.model.state import Kinematics
 from redundo.model.terrain import Terrain
 from redundo.physics.contacts import contact_points, sole_corners
 from redundo.physics.direct import ContactLayout
@@ -451,3 +452,79 @@ def test_a_solved_result_s_arrays_are_read_only_and_it_pickles_as_a_plain_result
         for name in ("forces", "torques", "cop", "point_forces"):
             assert np.array_equal(getattr(other, name), getattr(result, name)), name
         assert other.points is not None and np.array_equal(other.points.jacobian, result.points.jacobian)
+
+
+@pytest.mark.parametrize("name", ["biped", "solo12"])
+@pytest.mark.parametrize("objective", ["force", "effort"])
+def test_many_configurations_at_once_are_each_one_s(request, name, objective):
+    """Statics.at_many (a run's kept steps) gives, configuration by configuration, what at()
+    gives from the same kinematics called in the same order: the same values exactly (the same
+    compiled arithmetic; the active set's passes, ProxSuite's warm starts in the same order)
+    along the controller's steps, on contact sets with inactive cones, active ones (the active
+    set) and no equilibrium (zero forces and torques, the status kept). The effort objective's
+    QPs go to ProxSuite, whose answers to the same data differ by rounding between two problem
+    instances: equal to its tolerance."""
+    from redundo.law.controller import Controller
+    from redundo.law.parameters import Target
+    from redundo.model.task import task_of
+    from redundo.objective.support import support_from_feet
+
+    robot: Robot = request.getfixturevalue(name)
+    names = robot.spec.foot_names
+    controller = Controller(robot)
+    controller.reset(stance(robot))
+    state = controller.state()
+    region = support_from_feet(robot.spec, state.feet_position, tuple(names[:1]),
+                               None if robot.planar else state.feet_rotation)
+    target = Target(task_of(robot.spec, state.feet_position), region)  # the CoM moves over one foot
+    qs, read = [], []
+    for _ in range(60):
+        kinematics = controller.readout(target).kinematics
+        assert kinematics is not None
+        step = controller.step(target)
+        qs.append(step.q)
+        read.append([a.copy() for a in (kinematics.com_jacobian, kinematics.feet_placement,
+                                        kinematics.feet_jacobian)])
+    stacks = [np.array(column) for column in zip(*read, strict=True)]
+    parameters = StaticsParameters(objective=objective)
+    one, many = Statics(robot, parameters=parameters), Statics(robot, parameters=parameters)
+    held = {True: 0, False: 0}
+    for contacts in [tuple(names)] + [tuple(n for n in names if n != lifted) for lifted in names]:
+        found = many.at_many(qs, contacts, *stacks)
+        for i, q in enumerate(qs):
+            a = one.at(q, contacts, Kinematics(q, robot.model, stacks[1][i], stacks[2][i], stacks[0][i]))
+            assert (bool(found.equilibrium[i]), found.status[i]) == (a.equilibrium, a.status), (contacts, i)
+            if objective == "force":
+                assert (found.torque_ratio[i], found.friction_use[i]) == (a.torque_ratio, a.friction_use)
+                assert np.array_equal(found.torques[i], a.torques)
+                assert np.array_equal(found.forces[i], a.forces)
+            else:  # ProxSuite's answers differ by rounding from one problem instance to another
+                tol = 1e-6 * one.weight()
+                assert found.torque_ratio[i] == pytest.approx(a.torque_ratio, abs=1e-6)
+                assert found.friction_use[i] == pytest.approx(a.friction_use, abs=1e-6)
+                assert found.torques[i] == pytest.approx(a.torques, abs=tol)
+                assert found.forces[i] == pytest.approx(a.forces, abs=tol)
+            held[a.equilibrium] += 1
+    assert (many.active_set, many.proxsuite, many.unconstrained) == (one.active_set, one.proxsuite,
+                                                                      one.unconstrained)
+    assert held[True] and held[False], held
+    if objective == "force":
+        assert many.active_set > 0, "no active cone: the active set's path is not tested"
+
+
+def test_many_configurations_need_their_kinematics_stacked(biped):
+    from redundo.errors import InputError
+
+    q = stance(biped)
+    controller_free = Statics(biped)
+    nv = biped.nv
+    good = (np.zeros((2, 3, nv)), np.tile(np.eye(4), (2, 2, 1, 1)), np.zeros((2, 2, 6, nv)))
+    with pytest.raises(InputError, match=rf"statics of 2 configurations: kinematics of shape \(1, 3, {nv}\); "
+                                         rf"valid: \(2, 3, {nv}\)"):
+        controller_free.at_many([q, q], ("left", "right"), good[0][:1], *good[1:])
+    bad = q.copy()
+    bad[1] = np.inf
+    with pytest.raises(InputError, match=r"(?s)configuration 1 \(of 2\) = .*non-finite entries \(at \[1\]\)"):
+        controller_free.at_many([q, bad], ("left", "right"), *good)
+    with pytest.raises(InputError, match=r"not feet of the spec"):
+        controller_free.at_many([q, q], ("left", "nose"), *good)

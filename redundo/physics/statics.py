@@ -85,7 +85,7 @@ from .contacts import ContactPoints, contact_points, sole_corners
 from .direct import EXACT, ContactLayout, DirectQP, cone_matrix, equality_optimum, pyramid
 from .efforts import effort_limits, joint_names
 
-__all__ = ["StaticsParameters", "StaticsResult", "Statics", "OBJECTIVES", "SOLVER_TOLERANCES",
+__all__ = ["StaticsParameters", "StaticsResult", "Equilibria", "Statics", "OBJECTIVES", "SOLVER_TOLERANCES",
            "GRAVITY", "HORIZONTAL_WEIGHT", "generalized_gravity"]
 
 GRAVITY = 9.81
@@ -200,6 +200,36 @@ class StaticsResult:
     point_forces: np.ndarray
     """(n points, 3) world force of each contact point [N]."""
     points: ContactPoints | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Equilibria:
+    """The static equilibria of N configurations on one contact set (:meth:`Statics.at_many`):
+    row i is configuration i's, with the fields of :class:`StaticsResult` a run logs."""
+
+    equilibrium: np.ndarray
+    """(N,) bool."""
+    status: tuple[str, ...]
+    """``solved``, or why there is no equilibrium."""
+    torque_ratio: np.ndarray
+    """(N,)."""
+    friction_use: np.ndarray
+    """(N,)."""
+    torques: np.ndarray
+    """(N, n actuated) [N m] (zero with no equilibrium)."""
+    forces: np.ndarray
+    """(N, nfeet, 3) each foot's total contact force, world [N] (zero in the air, or with no
+    equilibrium)."""
+
+    @classmethod
+    def of(cls, results: Sequence[StaticsResult], nfeet: int, nact: int) -> Equilibria:
+        """The rows of *results*, one a configuration."""
+        count = len(results)
+        return cls(np.array([r.equilibrium for r in results], dtype=bool), tuple(r.status for r in results),
+                   np.array([r.torque_ratio for r in results], dtype=float),
+                   np.array([r.friction_use for r in results], dtype=float),
+                   np.array([r.torques for r in results], dtype=float).reshape(count, nact),
+                   np.array([r.forces for r in results], dtype=float).reshape(count, nfeet, 3))
 
 
 class _Solved(StaticsResult):
@@ -340,6 +370,60 @@ class Statics:
                                 self._corners)
         return self.solve(gravity, points, tuple(contacts))
 
+    def at_many(self, q: Sequence[np.ndarray], contacts: Sequence[str], com_jacobian: np.ndarray,
+                feet_placement: np.ndarray, feet_jacobian: np.ndarray) -> Equilibria:
+        """:meth:`at` of each configuration ``q[i]`` on the same feet *contacts*, from the
+        kinematics a controller read there: row i of *com_jacobian* (N, 3, nv), *feet_placement*
+        (N, nfeet, 4, 4) and *feet_jacobian* (N, nfeet, 6, nv) (:class:`Kinematics`' arrays,
+        stacked). The same answers as N calls of :meth:`at` in that order (the tests hold them
+        equal), but for a last answer reused (:meth:`at`'s bytes-equal data), which is not looked
+        for. With the ProxSuite path (``direct``) and the least-force objective, the
+        configurations whose cones are all inactive are solved in one compiled loop: a run's
+        kept steps, where a call of :meth:`at` each spent more in Python than in its solve."""
+        count, robot = len(q), self.robot
+        nfeet, nv, nact = len(robot.feet_frames), robot.nv, len(robot.actuated_v)
+        com, placement, jacobian = (np.ascontiguousarray(a, dtype=float)
+                                    for a in (com_jacobian, feet_placement, feet_jacobian))
+        for array, shape in ((com, (3, nv)), (placement, (nfeet, 4, 4)), (jacobian, (nfeet, 6, nv))):
+            if array.shape != (count, *shape):
+                raise InputError(f"the statics of {count} configurations: kinematics of shape {array.shape}; "
+                                 f"valid: {(count, *shape)}")
+        for i, qi in enumerate(q):
+            if not (isinstance(qi, np.ndarray) and qi.dtype.char == "d" and qi.shape == (robot.nq,)
+                    and math.isfinite(sum(qi.tolist()))):  # raises (unless a sum of finite values overflowed)
+                robot.check_configuration(qi, f"the statics' configuration {i} (of {count})")
+        contacts = tuple(contacts)
+        layout = self._layout(contacts)
+        if not (self._direct and self.parameters.objective == "force") or layout.n == 0 or count == 0:
+            return Equilibria.of([self.at(qi, contacts, Kinematics(qi, robot.model, placement[i], jacobian[i],
+                                                                   com[i])) for i, qi in enumerate(q)],
+                                 nfeet, nact)
+        record = layout.record if layout.record is not None else self._record(layout)
+        compiled = self._compiled()
+        mass = float(pin.computeTotalMass(robot.model))
+        weight = mass * self._gravity
+        out = np.empty((count, int(layout.offsets[-1])))
+        ratio, use, worst = np.zeros(count), np.zeros(count), np.full(count, -1, dtype=np.int64)
+        equilibrium, status = np.ones(count, dtype=bool), ["solved"] * count
+        bounds = layout.offsets.tolist()
+        i = 0
+        while True:
+            stop = compiled.read_and_solve_from(record, com, mass, placement, jacobian, weight, out, i, ratio,
+                                                worst, use)
+            self.unconstrained += stop - i
+            if stop == count:
+                break
+            result = self._cone_active(layout, out[stop], weight, contacts)  # read into the record: go on
+            ratio[stop], use[stop] = result.torque_ratio, result.friction_use
+            if not result.equilibrium:
+                equilibrium[stop], status[stop] = False, result.status
+                out[stop, bounds[3]:bounds[4]] = 0.0  # no force is made up (module doc)
+                out[stop, bounds[5]:bounds[6]] = 0.0
+            i = stop + 1
+        layout.last = None  # the record's buffers hold the last configuration's, but no result does
+        return Equilibria(equilibrium, tuple(status), ratio, use, out[:, bounds[3]:bounds[4]].copy(),
+                          out[:, bounds[5]:bounds[6]].reshape(count, nfeet, 3).copy())
+
     def _feet(self, frames: Sequence[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The feet frames' world positions, rotations and LOCAL_WORLD_ALIGNED Jacobians (after
         the joint Jacobians and frame placements are computed)."""
@@ -419,38 +503,12 @@ class Statics:
                 compiled.solve_contacts(record, weight, out) if kinematics is None
                 else compiled.read_and_solve(record, kinematics.com_jacobian, mass, kinematics.feet_placement,
                                              kinematics.feet_jacobian, weight, out))
-            failed = None
-            if taken:  # no cone active: the QP's answer (redundo.physics.direct)
-                self.unconstrained += 1
-            else:  # a cone is active: ProxSuite's QP, its answer checked (compiled, into *out*)
-                assert layout.P is not None
-                position, tangent, Jc, *_ = layout.views(out)
-                G = self._layout_cones(layout, ContactPoints(layout.point_foot, position, layout.normals,
-                                                             tangent, Jc.reshape(n, d, nv)))
-                x, found = (compiled.active_set(record, G, weight, out, direct.ACTIVE_SET_PASSES + 2 * len(G),
-                                                direct.ACTIVE_SET_TOLERANCE) if self.parameters.active_set
-                            else (None, False))
-                if found:  # the exact answer (redundo.physics.direct)
-                    self.active_set += 1
-                    status = "solved"
-                else:
-                    x, status = self._direct_qp(layout, layout.P, np.zeros(n * d),
-                                                np.ascontiguousarray(Jc[:, :nb].T), gravity[:nb] / weight, G)
-                if x is None:
-                    failed = f"the force QP has no solution ({self.parameters.solver}: {status})"
-                else:
-                    residual, violation, ratio, worst, use, tz = compiled.check_forces(
-                        record, x, G, weight, self.parameters.check, out)
-                    if not (residual <= self.parameters.check and violation <= self.parameters.check):
-                        failed = _check_failed(self.parameters.solver, status, residual, violation)
-            if failed is not None:
-                position, tangent, Jc, *_ = layout.blocks(out)  # read-only
-                points = ContactPoints(layout.point_foot, position, layout.normals, tangent,
-                                       Jc.reshape(n, d, nv))
-                result = _frozen(self._none(contacts, failed, points))
-            else:  # its arrays the blocks of *out*, read-only, made when read
-                result = _Solved(layout, out, contacts, ratio,
-                                 self.joint_names[worst] if worst >= 0 else None, use, tz)
+            if taken:  # no cone active: the QP's answer (redundo.physics.direct), its arrays the blocks of
+                self.unconstrained += 1  # *out*, read-only, made when read
+                joint = self.joint_names[worst] if worst >= 0 else None
+                result = _Solved(layout, out, contacts, ratio, joint, use, tz)
+            else:
+                result = self._cone_active(layout, out, weight, contacts)
             layout.last = (*key, result)
             return result
         else:
@@ -472,6 +530,40 @@ class Statics:
         result = _frozen(result)
         layout.last = (*key, result)
         return result
+
+    def _cone_active(self, layout: ContactLayout, out: np.ndarray, weight: float,
+                     contacts: tuple[str, ...]) -> StaticsResult:
+        """The least-force QP of the kinematics read into *layout*'s record, whose optimum
+        without cones was not taken (a cone is active; its points in *out*): the active set's
+        exact answer, else ProxSuite's, checked (compiled, into *out*), or no equilibrium."""
+        compiled, record, gravity, failed = self._compiled(), layout.record, layout.generalized, None
+        n, d, nb, nv = layout.n, layout.dim, self.robot.base_nv, self.robot.nv
+        assert layout.P is not None
+        position, tangent, Jc, *_ = layout.views(out)
+        G = self._layout_cones(layout, ContactPoints(layout.point_foot, position, layout.normals,
+                                                     tangent, Jc.reshape(n, d, nv)))
+        x, found = (compiled.active_set(record, G, weight, out, direct.ACTIVE_SET_PASSES + 2 * len(G),
+                                        direct.ACTIVE_SET_TOLERANCE) if self.parameters.active_set
+                    else (None, False))
+        if found:  # the exact answer (redundo.physics.direct)
+            self.active_set += 1
+            status = "solved"
+        else:
+            x, status = self._direct_qp(layout, layout.P, np.zeros(n * d),
+                                        np.ascontiguousarray(Jc[:, :nb].T), gravity[:nb] / weight, G)
+        if x is None:
+            failed = f"the force QP has no solution ({self.parameters.solver}: {status})"
+        else:
+            residual, violation, ratio, worst, use, tz = compiled.check_forces(
+                record, x, G, weight, self.parameters.check, out)
+            if not (residual <= self.parameters.check and violation <= self.parameters.check):
+                failed = _check_failed(self.parameters.solver, status, residual, violation)
+        if failed is not None:
+            position, tangent, Jc, *_ = layout.blocks(out)  # read-only
+            points = ContactPoints(layout.point_foot, position, layout.normals, tangent,
+                                   Jc.reshape(n, d, nv))
+            return _frozen(self._none(contacts, failed, points))
+        return _Solved(layout, out, contacts, ratio, self.joint_names[worst] if worst >= 0 else None, use, tz)
 
     def _direct_qp(self, layout: ContactLayout, P: np.ndarray, c: np.ndarray, A: np.ndarray, b: np.ndarray,
                    G: np.ndarray) -> tuple[np.ndarray | None, str]:

@@ -27,7 +27,7 @@ from ..model.state import Kinematics
 from ..model.terrain import Terrain
 from ..objective.support import Interval, Polygon, support_from_feet
 from ..physics.estimator import Measurement, PayloadEstimator
-from ..physics.statics import Statics, StaticsParameters, StaticsResult
+from ..physics.statics import Equilibria, Statics, StaticsParameters, StaticsResult
 from .loop import Engine
 
 __all__ = ["Plant", "EstimatingEngine", "copy_robot"]
@@ -64,6 +64,12 @@ class Plant:
         """The static equilibrium at *q* on *contacts* (*kinematics*: those of *q* a controller
         read, used when they are of this plant's model: :meth:`redundo.physics.statics.Statics.at`)."""
         return self.statics.at(q, contacts, kinematics)
+
+    def at_many(self, q: Sequence[np.ndarray], contacts: Sequence[str], com_jacobian: np.ndarray,
+                feet_placement: np.ndarray, feet_jacobian: np.ndarray) -> Equilibria:
+        """:meth:`at` of many configurations on the same *contacts*, from the kinematics a
+        controller read there, stacked (:meth:`redundo.physics.statics.Statics.at_many`)."""
+        return self.statics.at_many(q, contacts, com_jacobian, feet_placement, feet_jacobian)
 
     def measure(self, q: np.ndarray, contacts: Sequence[str]) -> tuple[Measurement, StaticsResult]:
         """What the feet's force sensors read at *q* on *contacts*: the total vertical force and

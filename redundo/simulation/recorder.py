@@ -16,11 +16,13 @@ payload the controller does not know), the CoM, its margins and the verdict are 
 true ones, and the controller's own CoM is kept as ``com_estimate``.
 
 The statics of the kept steps are solved in batches of :data:`STATICS_BATCH` (the kinematics
-each step read copied until then), in the order of the steps: the same calls as one a step,
-each batch run while the statics' code and data are warm in the caches (one call a step,
-between two controller steps, cost about twice as much: the walk's, 30 against 14 µs). A live
-viewer's recorder (*entries*), one whose plant is not the controller's model, and one given
-``batch=1`` solve each step's at once; :meth:`Recorder.flush` solves the queued ones now (before the model
+each step read copied until then into the batch's stacks), those of one contact set in one
+call (:meth:`redundo.simulation.plant.Plant.at_many`: one compiled loop where no cone is
+active), in the order of the steps: the same answers as one call a step. One call a step,
+between two controller steps, cost about twice as much as the same calls in a row (the
+walk's, 30 against 14 µs), and the call alone more than its solve. A live viewer's recorder
+(*entries*), one whose plant is not the controller's model, and one given ``batch=1`` solve
+each step's at once; :meth:`Recorder.flush` solves the queued ones now (before the model
 changes: a payload event).
 
 A gait's recorder with a plant also logs the ZMP of each step's sample (``zmp``,
@@ -129,6 +131,8 @@ class Recorder:
         self._batch = 1 if entries is not None or plant is None or plant.separate else batch
         self._queued: list[tuple[Any, ...]] = []
         """the kept steps whose statics are not solved yet (see the module doc)."""
+        self._stacks: tuple[np.ndarray, ...] | None = None
+        """their kinematics: the CoM's Jacobians, the feet's placements and Jacobians."""
         self.timed = gait and plant is not None
         """whether the log gets the ZMP keys."""
         self._ends: dict[tuple[int, bool], tuple[np.ndarray, Sample, SupportRegion, int]] = {}
@@ -232,13 +236,10 @@ class Recorder:
         if self.massless:
             row.append(margins.get("model_margin", np.nan))
         if self.plant is not None:
-            kinematics = before.kinematics
-            if self._batch > 1 and kinematics is not None:  # views of the controller's buffers: copied
-                kinematics = Kinematics(kinematics.q, kinematics.model, kinematics.feet_placement.copy(),
-                                        kinematics.feet_jacobian.copy(), kinematics.com_jacobian.copy())
-            self._queued.append((k, sample, step.q, kinematics, margins, believed, row))
-            if len(self._queued) >= self._batch:
-                self.flush()
+            if self._batch == 1:
+                self._statics(k, sample, step.q, before.kinematics, margins, believed, row)
+            else:
+                self._queue(k, sample, step.q, before.kinematics, row)
         self._rows.append(row)
         if self.entries is not None:
             entry = self._columns(last=True).rows([0])[0]
@@ -246,11 +247,69 @@ class Recorder:
             if self.timed:
                 self._entry_rows.append(entry)
 
+    def _queue(self, k: int, sample: Sample, q: np.ndarray, kinematics: Kinematics | None,
+               row: list[Any]) -> None:
+        """Queue a kept step's statics (see the module doc): the kinematics the controller read
+        at its configuration *q* (views of its buffers) copied into the batch's stacks."""
+        assert self.plant is not None
+        n = len(self._queued)
+        usable = kinematics is not None and kinematics.q is q and kinematics.model is self.plant.robot.model
+        if usable:
+            assert kinematics is not None
+            if self._stacks is None:
+                read = (kinematics.com_jacobian, kinematics.feet_placement, kinematics.feet_jacobian)
+                self._stacks = tuple(np.empty((self._batch, *a.shape)) for a in read)
+            com, placement, jacobian = self._stacks
+            com[n], placement[n], jacobian[n] = (kinematics.com_jacobian, kinematics.feet_placement,
+                                                 kinematics.feet_jacobian)
+        self._queued.append((k, sample, q, usable, row))
+        if n + 1 >= self._batch:
+            self.flush()
+
     def flush(self) -> None:
-        """Solve the statics of the kept steps queued (see the module doc), in their order."""
+        """Solve the statics of the kept steps queued (see the module doc), in their order: those
+        of one contact set in one call (:meth:`redundo.simulation.plant.Plant.at_many`)."""
         queued, self._queued = self._queued, []
-        for entry in queued:
-            self._statics(*entry)
+        if not queued:
+            return
+        assert self.plant is not None
+        if self._stacks is None or not all(entry[3] for entry in queued):  # a step without the kinematics
+            for k, sample, q, _, row in queued:
+                self._statics(k, sample, q, None, {}, None, row)
+            return
+        count = len(queued)
+        groups: dict[tuple[str, ...], list[int]] = {}
+        for n, entry in enumerate(queued):
+            groups.setdefault(entry[1].contacts, []).append(n)
+        com, placement, jacobian = self._stacks
+        equilibrium, ratio, use = np.empty(count, dtype=bool), np.empty(count), np.empty(count)
+        torques = forces = None
+        status: list[str] = [""] * count
+        for contacts, rows in groups.items():
+            index = np.array(rows)
+            found = self.plant.at_many([queued[n][2] for n in rows], contacts, com[index], placement[index],
+                                       jacobian[index])
+            if torques is None or forces is None:
+                torques = np.empty((count, found.torques.shape[1]))
+                forces = np.empty((count, found.forces[0].size))
+            equilibrium[index], ratio[index] = found.equilibrium, found.torque_ratio
+            use[index] = found.friction_use
+            torques[index], forces[index] = found.torques, found.forces.reshape(len(rows), -1)
+            for n, reason in zip(rows, found.status, strict=True):
+                status[n] = reason
+        assert torques is not None and forces is not None
+        columns = (equilibrium.tolist(), ratio.tolist(), use.tolist(), torques, forces, status)
+        for (k, sample, _, _, row), held, r, u, tau, f, reason in zip(queued, *columns, strict=True):
+            row += (int(held), r, tau, f, u)
+            if not held:
+                self._no_equilibrium += 1
+                if self._first_without is None:
+                    self._first_without = {"k": k, "i": sample.i, "phase": sample.phase, "reason": reason}
+        self._statics_checked += count
+        if equilibrium.any():  # the largest of the batch first reached: as one call a step
+            for key, value in (("torque_ratio", ratio), ("friction_use", use)):
+                n = int(np.argmax(np.where(equilibrium, value, -np.inf)))
+                self._extreme(key, float(value[n]), queued[n][0], queued[n][1], largest=True)
 
     def _statics(self, k: int, sample: Sample, q: np.ndarray, kinematics: Kinematics | None,
                  margins: dict[str, float], believed: np.ndarray | None, row: list[Any]) -> None:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
+
 from . import CACHE_DIR, mark_compiled
 
 
@@ -37,7 +39,12 @@ def main() -> int:
     for least in ("force", "effort"):
         Statics(robot, parameters=StaticsParameters(objective=least)).at(q, robot.spec.foot_names)
     # a run's statics read the controller's kinematics (read_contacts)
-    Statics(robot).at(controller.q, robot.spec.foot_names, controller.readout(target).kinematics)
+    read = controller.readout(target).kinematics
+    assert read is not None
+    Statics(robot).at(controller.q, robot.spec.foot_names, read)
+    # and a run's kept steps, many at once (read_and_solve_from)
+    stacked = (np.array([a]) for a in (read.com_jacobian, read.feet_placement, read.feet_jacobian))
+    Statics(robot).at_many([controller.q], robot.spec.foot_names, *stacked)
     # and solve a QP with an active cone by the active set, its answer checked: no configuration
     # here has one, so these two are compiled for the types a run hands them
     from numba import types

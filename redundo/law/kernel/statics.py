@@ -41,7 +41,8 @@ import numpy as np
 from numba import njit
 
 __all__ = ["contact_points", "contact_points_into", "least_force", "equilibrium", "least_force_statics",
-           "read_contacts", "solve_contacts", "check_forces", "BLOCKS"]
+           "read_contacts", "solve_contacts", "read_and_solve", "read_and_solve_from", "check_forces",
+           "active_set", "BLOCKS"]
 
 BLOCKS = ("position", "tangent", "jacobian", "torques", "world", "forces", "cop")
 """The blocks of :func:`least_force_statics`' flat output buffer, in order: the points'
@@ -332,6 +333,25 @@ def read_and_solve(contacts, com_jacobian, mass, feet_placement, feet_jacobian, 
     controller's kinematics: one dispatch of the compiled code less)."""
     read_contacts(contacts, com_jacobian, mass, feet_placement, feet_jacobian)
     return solve_contacts(contacts, weight, out)
+
+
+@njit(cache=True)
+def read_and_solve_from(contacts, com_jacobian, mass, feet_placement, feet_jacobian, weight, out, start,  # type: ignore[no-untyped-def]
+                        ratio, worst, use):
+    """:func:`read_and_solve` of configurations *start*, *start* + 1, ... in turn (row i of
+    *com_jacobian* (N, 3, nv), *feet_placement* (N, nfeet, 4, 4), *feet_jacobian*
+    (N, nfeet, 6, nv), into row i of *out* (N, size)), their ratio, worst joint and friction
+    use written into row i of the last three, until one whose optimum is not taken (a cone
+    active): returns its index, its kinematics still read into *contacts* and its points in
+    its row of *out*, for the caller to go on with; N when every one was taken (the statics of
+    a run's kept steps in one call, :meth:`redundo.physics.statics.Statics.at_many`)."""
+    for i in range(start, out.shape[0]):
+        taken, r, w, u, _ = read_and_solve(contacts, com_jacobian[i], mass, feet_placement[i],
+                                           feet_jacobian[i], weight, out[i])
+        if not taken:
+            return i
+        ratio[i], worst[i], use[i] = r, w, u
+    return out.shape[0]
 
 
 @njit(cache=True)
