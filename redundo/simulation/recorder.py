@@ -123,12 +123,20 @@ class Recorder:
         self._outside = 0
         self._first_outside: dict[str, Any] | None = None
         self._lowest: dict[str, Any] | None = None
+        self._trace: list[tuple[int, Sample, float, tuple[float, ...]]] = []
+        """each step run since the last :meth:`_fold`: k, its sample, the verdict's margin and
+        the values of the keys :attr:`_trace_keys` (extremes and verdict, folded in batches:
+        one comparison a key a step cost more than the margins)."""
+        self._trace_keys: tuple[str, ...] = ()
         self._pending: tuple[Any, ...] | None = None
         """the last step computed, when it was not recorded (``every``)."""
         self._no_equilibrium = 0
         self._first_without: dict[str, Any] | None = None
         self._statics_checked = 0
         self._batch = 1 if entries is not None or plant is None or plant.separate else batch
+        self._fold_each = self._batch == 1 and plant is not None
+        """a recorder whose statics are solved step by step folds each step at once (the
+        extremes' keys in the order a step makes them)."""
         self._queued: list[tuple[Any, ...]] = []
         """the kept steps whose statics are not solved yet (see the module doc)."""
         self._stacks: tuple[np.ndarray, ...] | None = None
@@ -155,8 +163,8 @@ class Recorder:
                                         f"V next = {step.next_penalty!r})")
         self.steps_run += 1
         support = target.support
+        physical = sample.physical if sample.physical is not None else support
         if self.timed:
-            physical = sample.physical or support
             self._ends[(sample.i, sample.phase == "final")] = (step.q_next, sample, physical, k)
         margins: dict[str, float] = {}
         believed = None
@@ -166,9 +174,11 @@ class Recorder:
             margins["estimate_margin"] = support.margin(believed)
             axes = 1 if self.plant.robot.planar else 2  # a sagittal model has no lateral CoM
             margins["com_estimate_error"] = float(np.linalg.norm((believed - before.com)[:axes]))
-        margins["com_margin"] = support.margin(before.com)
+        margins["com_margin"] = margin = support.margin(before.com)
+        # the verdict's margin: the CoM projection's in the contact soles' hull
+        judged = margin if physical is support else physical.margin(before.com)
         if self.gait:
-            margins["support_margin"] = (sample.physical or support).margin(before.com)
+            margins["support_margin"] = judged
             margins["feet_error_next"] = next_error() if next_error is not None else np.nan
             if before.clearance is not None:
                 margins["terrain_clearance"] = before.clearance
@@ -177,22 +187,39 @@ class Recorder:
         bad = _first_not_finite(before, step, margins)
         if bad is not None:  # a log holds finite numbers only: stop here, keep the steps before
             raise RunStopped(k, sample, f"{bad} is not finite at inner step {k}")
-        for key, value in margins.items():
-            self._extreme(key, value, k, sample, largest=key in ("feet_error_next", "com_estimate_error"))
-        physical = sample.physical if sample.physical is not None else support
-        self._judge(margins["support_margin"] if self.gait else physical.margin(before.com), k, sample)
+        keys = tuple(margins)
+        if keys != self._trace_keys:
+            self._fold()
+            self._trace_keys = keys
+        self._trace.append((k, sample, judged, tuple(margins.values())))
+        if self._fold_each:
+            self._fold()
         if k % self.every:
             self._pending = (k, sample, target, _copy(before), step, margins, believed)
             return
         self._pending = None
         self._append(k, sample, target, before, step, margins, believed)
 
-    def _judge(self, margin: float, k: int, sample: Sample) -> None:
-        """The verdict's count: the CoM projection in the contact soles' hull or not."""
-        if margin < 0.0:
-            self._outside += 1
+    def _fold(self) -> None:
+        """The steps traced since the last fold into the extremes and the verdict's count,
+        as one step at a time would have put them there (each key's extreme the first step
+        that reached it; the lowest margin the first that reached it, the first outside)."""
+        trace, self._trace = self._trace, []
+        if not trace:
+            return
+        values = np.array([entry[3] for entry in trace], dtype=float).reshape(len(trace), -1)
+        for j, key in enumerate(self._trace_keys):
+            largest = key in ("feet_error_next", "com_estimate_error")
+            n = int(np.argmax(values[:, j]) if largest else np.argmin(values[:, j]))
+            self._extreme(key, values[n, j], trace[n][0], trace[n][1], largest)
+        judged = np.array([entry[2] for entry in trace], dtype=float)
+        outside = judged < 0.0
+        if outside.any():  # the CoM projection outside the contact soles' hull
+            self._outside += int(outside.sum())
             if self._first_outside is None:
+                k, sample, margin, _ = trace[int(np.argmax(outside))]
                 self._first_outside = {"k": k, "i": sample.i, "phase": sample.phase, "margin": float(margin)}
+        k, sample, margin, _ = trace[int(np.argmin(judged))]
         if self._lowest is None or margin < self._lowest["margin"]:
             self._lowest = {"k": k, "i": sample.i, "phase": sample.phase, "margin": float(margin)}
 
@@ -201,6 +228,7 @@ class Recorder:
         """Whether the CoM projection (all links) stayed inside the contact soles' hull at every
         inner step run and, with a plant, whether a static equilibrium existed at every kept
         step (:mod:`redundo.io.logformat`'s ``verdict``)."""
+        self._fold()
         first, lowest = self._first_outside, self._lowest
         verdict = {"stable": self._outside == 0 and lowest is not None,
                    "first_outside": None if first is None else first["k"],
@@ -269,6 +297,7 @@ class Recorder:
     def flush(self) -> None:
         """Solve the statics of the kept steps queued (see the module doc), in their order: those
         of one contact set in one call (:meth:`redundo.simulation.plant.Plant.at_many`)."""
+        self._fold()  # the margins' extremes first, as one step at a time makes them
         queued, self._queued = self._queued, []
         if not queued:
             return
