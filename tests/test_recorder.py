@@ -43,3 +43,31 @@ def test_the_batch_is_checked():
     with pytest.raises(InputError, match=r"statics batch = True"):
         Recorder(("com",), batch=True)
     assert STATICS_BATCH > 1
+
+
+@pytest.mark.parametrize("batch", [1, 7, STATICS_BATCH])
+def test_the_extremes_are_the_steps_own(biped, monkeypatch, batch):
+    """The header's extremes (folded in batches) name, for every margin key, the first step of
+    the lowest value (the largest, for the feet error after a step and the statics' ratios),
+    and the verdict's lowest margin is the support margin's: read back from the steps."""
+    from redundo.scenarios import walk
+
+    monkeypatch.setattr(trajectory, "STATICS_BATCH", batch)
+    log = walk(biped, strides=1)
+    steps = log.steps
+    assert log.header["steps_run"] == len(steps)  # every step kept: the extremes are the columns'
+    largest = ("feet_error_next", "torque_ratio", "friction_use", "zmp_offset")
+    extremes = log.header["extremes"]
+    assert list(extremes)[:4] == ["com_margin", "support_margin", "feet_error_next", "terrain_clearance"]
+    for key, extreme in extremes.items():
+        values = [s[key] for s in steps if key not in ("torque_ratio", "friction_use") or s["equilibrium"]]
+        ks = [s["k"] for s in steps if key not in ("torque_ratio", "friction_use") or s["equilibrium"]]
+        best = max(values) if key in largest else min(values)
+        if key.startswith("zmp"):  # one value a sample: its last step's, the extreme's step
+            assert extreme["value"] == best, key
+            continue
+        assert (extreme["value"], extreme["k"]) == (best, ks[values.index(best)]), key
+    lowest = min(s["support_margin"] for s in steps)
+    verdict = log.header["verdict"]
+    assert verdict["lowest_margin"] == lowest and verdict["steps_outside"] == sum(
+        s["support_margin"] < 0 for s in steps)
