@@ -461,7 +461,8 @@ def test_many_configurations_at_once_are_each_one_s(request, name, objective):
     gives from the same kinematics called in the same order: the same values exactly (the same
     compiled arithmetic; the active set's passes, ProxSuite's warm starts in the same order)
     along the controller's steps, on contact sets with inactive cones, active ones (the active
-    set) and no equilibrium (zero forces and torques, the status kept). The effort objective's
+    set, in the compiled loop once the contact set's cones are known) and no equilibrium (zero
+    forces and torques, the status kept). The effort objective's
     QPs go to ProxSuite, whose answers to the same data differ by rounding between two problem
     instances: equal to its tolerance."""
     from redundo.law.controller import Controller
@@ -489,6 +490,16 @@ def test_many_configurations_at_once_are_each_one_s(request, name, objective):
     parameters = StaticsParameters(objective=objective)
     one, many = Statics(robot, parameters=parameters), Statics(robot, parameters=parameters)
     held = {True: 0, False: 0}
+    in_python = [0]
+    cone_active = many._cone_active
+
+    def counted(*args):  # type: ignore[no-untyped-def]
+        before = many.active_set
+        result = cone_active(*args)
+        in_python[0] += many.active_set - before  # an active set solved in Python
+        return result
+
+    many._cone_active = counted  # type: ignore[method-assign]
     for contacts in [tuple(names)] + [tuple(n for n in names if n != lifted) for lifted in names]:
         found = many.at_many(qs, contacts, *stacks)
         for i, q in enumerate(qs):
@@ -508,8 +519,8 @@ def test_many_configurations_at_once_are_each_one_s(request, name, objective):
     assert (many.active_set, many.proxsuite, many.unconstrained) == (one.active_set, one.proxsuite,
                                                                       one.unconstrained)
     assert held[True] and held[False], held
-    if objective == "force":
-        assert many.active_set > 0, "no active cone: the active set's path is not tested"
+    if objective == "force":  # the compiled loop's active set (its cones known) and Python's
+        assert many.active_set > in_python[0], (many.active_set, in_python[0])
 
 
 def test_many_configurations_need_their_kinematics_stacked(biped):
@@ -528,3 +539,22 @@ def test_many_configurations_need_their_kinematics_stacked(biped):
         controller_free.at_many([q, bad], ("left", "right"), *good)
     with pytest.raises(InputError, match=r"not feet of the spec"):
         controller_free.at_many([q, q], ("left", "nose"), *good)
+
+
+@settings(max_examples=60, deadline=None)
+@given(dim=st.sampled_from([2, 3]), n=st.integers(1, 8), faces=st.integers(3, 12), mu=st.floats(0.0, 2.0),
+       data=st.data())
+def test_the_compiled_cones_are_cone_matrix_s(dim, n, faces, mu, data):
+    """The compiled statics' loop makes its cones' G itself (cones_into): cone_matrix's, bit for
+    bit, for any normals, tangents, pyramid and friction."""
+    from redundo.law.kernel import statics as compiled
+    from redundo.physics.direct import cone_matrix, pyramid
+
+    values = st.floats(-1.0, 1.0)
+    normals = data.draw(arrays(float, (n, dim), elements=values), label="normals")
+    tangent = data.draw(arrays(float, (n, dim - 1, dim), elements=values), label="tangents")
+    directions, mu_face = pyramid(dim, mu, faces)
+    expected = cone_matrix(normals, tangent, directions, mu_face)
+    G = np.full(expected.shape, np.nan)
+    compiled.cones_into(normals, tangent.reshape(-1), np.ascontiguousarray(directions), mu_face, G)
+    assert np.array_equal(G.view(np.int64), expected.view(np.int64))  # the zeros' signs too

@@ -164,7 +164,12 @@ class ContactLayout:
         self.diagonal: np.ndarray | None = None
         """its diagonal."""
         self.G: np.ndarray | None = None
+        """the cones' G of the points' tangents :attr:`cone_tangent` (None until made)."""
         self.cone_key = b""
+        self.cones = np.zeros((n * (1 + len(self.directions)), n * d))
+        """the compiled loop's G (:func:`redundo.law.kernel.statics.read_and_solve_from`), made
+        there for the tangents :attr:`cone_tangent` (flat; NaN: none yet)."""
+        self.cone_tangent = np.full(n * (d - 1) * d, np.nan)
         self.qp: DirectQP | None = None
         self.last: tuple[bytes, bytes, float, Any] | None = None
         """(q bytes, g bytes, M g, result) of the last solve (see the module doc)."""

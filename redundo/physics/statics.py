@@ -404,13 +404,20 @@ class Statics:
         weight = mass * self._gravity
         out = np.empty((count, int(layout.offsets[-1])))
         ratio, use, worst = np.zeros(count), np.zeros(count), np.full(count, -1, dtype=np.int64)
+        how = np.full(count, -1, dtype=np.int64)
         equilibrium, status = np.ones(count, dtype=bool), ["solved"] * count
         bounds = layout.offsets.tolist()
         i = 0
         while True:
+            G = layout.cones  # the loop's own, made there from the points' tangents
+            passes, tolerance = direct.ACTIVE_SET_PASSES + 2 * len(G), direct.ACTIVE_SET_TOLERANCE
             stop = compiled.read_and_solve_from(record, com, mass, placement, jacobian, weight, out, i, ratio,
-                                                worst, use)
-            self.unconstrained += stop - i
+                                                worst, use, self.parameters.active_set, G,
+                                                layout.cone_tangent, passes, tolerance, self.parameters.check,
+                                                how)
+            solved = how[i:stop]
+            self.active_set += int(np.count_nonzero(solved))
+            self.unconstrained += len(solved) - int(np.count_nonzero(solved))
             if stop == count:
                 break
             result = self._cone_active(layout, out[stop], weight, contacts)  # read into the record: go on

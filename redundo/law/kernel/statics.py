@@ -41,8 +41,8 @@ import numpy as np
 from numba import njit
 
 __all__ = ["contact_points", "contact_points_into", "least_force", "equilibrium", "least_force_statics",
-           "read_contacts", "solve_contacts", "read_and_solve", "read_and_solve_from", "check_forces",
-           "active_set", "BLOCKS"]
+           "read_contacts", "solve_contacts", "read_and_solve", "read_and_solve_from", "cones_into",
+           "check_forces", "active_set", "BLOCKS"]
 
 BLOCKS = ("position", "tangent", "jacobian", "torques", "world", "forces", "cop")
 """The blocks of :func:`least_force_statics`' flat output buffer, in order: the points'
@@ -336,20 +336,70 @@ def read_and_solve(contacts, com_jacobian, mass, feet_placement, feet_jacobian, 
 
 
 @njit(cache=True)
+def _same_bits(a, b):  # type: ignore[no-untyped-def]
+    """Whether the vectors *a* and *b* hold the same values bit for bit (a zero's sign too)."""
+    if a.shape[0] != b.shape[0]:
+        return False
+    for i in range(a.shape[0]):
+        if not (a[i] == b[i] and math.copysign(1.0, a[i]) == math.copysign(1.0, b[i])):
+            return False
+    return True
+
+
+@njit(cache=True)
+def cones_into(normals, tangent, directions, mu_face, G):  # type: ignore[no-untyped-def]
+    """:func:`redundo.physics.direct.cone_matrix` of the points' normals (n, dim) and tangents
+    *tangent* (n (dim - 1) dim,: their block, flat) into *G* (n (1 + faces), n dim)."""
+    n, d = normals.shape
+    faces, rows = directions.shape[0], 1 + directions.shape[0]
+    t = tangent.reshape((n, d - 1, d))
+    G[:, :] = 0.0
+    for p in range(n):
+        first, column = p * rows, p * d
+        for c in range(d):
+            G[first, column + c] = -normals[p, c]
+        for j in range(faces):
+            for c in range(d):
+                acc = 0.0
+                for k in range(d - 1):
+                    acc += directions[j, k] * t[p, k, c]
+                G[first + 1 + j, column + c] = acc - mu_face * normals[p, c]
+
+
+@njit(cache=True)
 def read_and_solve_from(contacts, com_jacobian, mass, feet_placement, feet_jacobian, weight, out, start,  # type: ignore[no-untyped-def]
-                        ratio, worst, use):
+                        ratio, worst, use, active, G, cone_tangent, passes, tolerance, check, how):
     """:func:`read_and_solve` of configurations *start*, *start* + 1, ... in turn (row i of
     *com_jacobian* (N, 3, nv), *feet_placement* (N, nfeet, 4, 4), *feet_jacobian*
     (N, nfeet, 6, nv), into row i of *out* (N, size)), their ratio, worst joint and friction
-    use written into row i of the last three, until one whose optimum is not taken (a cone
-    active): returns its index, its kinematics still read into *contacts* and its points in
-    its row of *out*, for the caller to go on with; N when every one was taken (the statics of
-    a run's kept steps in one call, :meth:`redundo.physics.statics.Statics.at_many`)."""
+    use written into row i of *ratio*, *worst*, *use*, and how each was solved into *how*
+    (0: the optimum without cones, 1: the active set). Where a cone is active and *active*,
+    :func:`active_set` (*passes*, *tolerance*) then :func:`check_forces` (*check*) give the
+    answer, on the cones *G* of the points' tangents (made again into *G* when they are not
+    *cone_tangent*'s, bit for bit, which they then become). Stops at a configuration neither
+    gives (not *active*, the active set gives up, the check fails): returns its index, its
+    kinematics still read into *contacts*
+    and its points in its row of *out*, for the caller to go on with (the statics of a run's
+    kept steps, :meth:`redundo.physics.statics.Statics.at_many`); N when none stopped it."""
+    offsets = contacts.offsets
     for i in range(start, out.shape[0]):
+        row = out[i]
         taken, r, w, u, _ = read_and_solve(contacts, com_jacobian[i], mass, feet_placement[i],
-                                           feet_jacobian[i], weight, out[i])
+                                           feet_jacobian[i], weight, row)
         if not taken:
-            return i
+            if not active:
+                return i
+            tangent = row[offsets[1]:offsets[2]]
+            if not _same_bits(tangent, cone_tangent):
+                cones_into(contacts.normals, tangent, contacts.directions, contacts.mu_face, G)
+                cone_tangent[:] = tangent
+            x, found = active_set(contacts, G, weight, row, passes, tolerance)
+            if not found:
+                return i
+            residual, violation, r, w, u, _ = check_forces(contacts, x, G, weight, check, row)
+            if not (residual <= check and violation <= check):
+                return i
+        how[i] = 0 if taken else 1
         ratio[i], worst[i], use[i] = r, w, u
     return out.shape[0]
 
