@@ -334,6 +334,7 @@ class Controller:
         self._torque_data = self.robot.model.createData() if self._torques is not None else None
         self._tracking = records.TRACKING in self._family
         self._chassis_com = records.CHASSIS_COM in self._family
+        self._n_feet, self._position_rows = len(self.robot.feet_frames), 2 if self.robot.planar else 3
 
     def _derive_frames(self) -> None:
         """Which frames the kernel derives from the base's placement instead of reading them
@@ -673,8 +674,8 @@ class Controller:
 
     def feet_error(self, target: Target) -> float:
         """The largest per-foot position error at the current q for *target* [m]."""
-        slot = self._ready(target)
-        return float(compiled.feet_error(slot.record, target.task))
+        slot = self._ready(target)  # its arrays, not its record: a record costs ~0.7 us a call
+        return compiled.feet_error_of(slot.task, target.task, self._n_feet, self._position_rows)
 
     def state(self) -> KinematicState:
         """The full :class:`~redundo.model.state.KinematicState` at the current q (for logs and

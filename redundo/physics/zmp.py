@@ -46,6 +46,7 @@ last (d- = 0 at the first, d+ = 0 at the last, with the neighbouring interval fo
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -75,7 +76,8 @@ class Zmp:
     @property
     def offset(self) -> float:
         """Distance of the ZMP to the CoM's ground projection [m]."""
-        return float(np.linalg.norm(self.point - self.com[:2]))
+        dx, dy = float(self.point[0] - self.com[0]), float(self.point[1] - self.com[1])
+        return math.sqrt(dx * dx + dy * dy)  # np.linalg.norm's value, without its call
 
 
 def zmp_at(model: pin.Model, data: pin.Data, q: np.ndarray, v: np.ndarray, a: np.ndarray,

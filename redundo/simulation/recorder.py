@@ -255,9 +255,9 @@ class Recorder:
         # in the order of the keys (__init__); q and the feet target are read-only arrays: kept
         # as they are
         row = [k, sample.i, sample.t, sample.phase, step.q, target.task, step.feet_error,
-               np.array(before.com), target.support, margins["com_margin"], np.array(before.tilt),
+               before.com.copy(), target.support, margins["com_margin"], before.tilt.copy(),
                before.height, (before.total, *before.terms[:len(self.terms)].tolist()), step.null_gradient,
-               step.zeta, step.backtracks, step.status.value]
+               step.zeta, step.backtracks, step.status._value_]  # an enum's value, without its property
         if self.gait:
             row += (sample.contacts, margins["support_margin"], margins.get("terrain_clearance", np.nan),
                     margins["feet_error_next"])
@@ -412,11 +412,15 @@ class Recorder:
         times = [t + interval if key[1] else t for key, t in zip(keys, times, strict=True)]
         data = model.createData()
         heights = []
-        for q, sample, _, _ in ends:
-            pin.framesForwardKinematics(model, data, q)
-            names = robot.spec.foot_names
-            heights.append(float(np.mean([data.oMf[robot.feet_frames[names.index(c)]].translation[2]
-                                          for c in sample.contacts])) if sample.contacts else 0.0)
+        frame = dict(zip(robot.spec.foot_names, robot.feet_frames, strict=True))
+        oMf = data.oMf
+        for q, sample, _, _ in ends:  # the mean height of the contact feet (0: none)
+            contacts = sample.contacts
+            if contacts:
+                pin.framesForwardKinematics(model, data, q)
+                heights.append(sum([float(oMf[frame[c]].translation[2]) for c in contacts]) / len(contacts))
+            else:
+                heights.append(0.0)
         found = timed_zmp(model, [q for q, _, _, _ in ends], times, heights)
         point, margin, offset, exists = {}, {}, {}, {}
         self.without_zmp = []

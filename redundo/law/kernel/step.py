@@ -31,8 +31,8 @@ from .torque import torque_rows
 from .tracking import tracking_rows
 
 __all__ = ["rows", "finish", "evaluate", "read_tree", "evaluate_tree", "direction", "first_trial", "REFUSED",
-           "DIRECTION", "UNUSABLE", "EVALUATED", "feet_error", "bounds", "shortening", "strictly_inside",
-           "all_finite"]
+           "DIRECTION", "UNUSABLE", "EVALUATED", "feet_error", "feet_error_of", "bounds", "shortening",
+           "strictly_inside", "all_finite"]
 
 
 @njit(cache=True)
@@ -319,19 +319,22 @@ def first_trial(kin, current, trial, q, target, total, zeta, support, shortcut, 
 
 
 @njit(cache=True)
-def feet_error(slot, target):  # type: ignore[no-untyped-def]
-    """The largest per-foot position error of *target* - slot.task [m] (the position rows of
-    each foot: x, z planar; x, y, z in 3D)."""
-    model = slot.model
-    m = slot.task.shape[0]
-    n_feet = model.n_feet
-    per_foot = m // n_feet
-    position_rows = 2 if model.planar else 3
+def feet_error_of(task, target, n_feet, position_rows):  # type: ignore[no-untyped-def]
+    """The largest per-foot position error of *target* - *task* [m] (the first *position_rows*
+    rows of each of the *n_feet* feet's blocks: x, z planar; x, y, z in 3D)."""
+    per_foot = task.shape[0] // n_feet
     worst = 0.0
     for f in range(n_feet):
         acc = 0.0
         for r in range(position_rows):
-            x = target[f * per_foot + r] - slot.task[f * per_foot + r]
+            x = target[f * per_foot + r] - task[f * per_foot + r]
             acc += x * x
         worst = max(worst, acc)
     return np.sqrt(worst)
+
+
+@njit(cache=True)
+def feet_error(slot, target):  # type: ignore[no-untyped-def]
+    """:func:`feet_error_of` the slot's task (slot.task) [m]."""
+    model = slot.model
+    return feet_error_of(slot.task, target, model.n_feet, 2 if model.planar else 3)
