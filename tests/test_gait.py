@@ -168,6 +168,18 @@ def test_minimum_jerk_ends_and_clipping():
         assert abs(speed) < 1e-8 and abs(accel) < 1e-3, f"s = {end}: speed {speed}, acceleration {accel}"
 
 
+@settings(max_examples=300, deadline=None)
+@given(s=st.floats(allow_nan=False, allow_infinity=True), ramp=st.floats(1e-3, 0.25))
+@example(s=0.1, ramp=0.1).via("a branch's end")
+@example(s=0.4, ramp=0.1).via("a branch's end")
+@example(s=0.5, ramp=0.1).via("the middle")
+def test_s_curve_of_one_number_is_the_array_s(s, ramp):
+    """One number takes the branch it needs in plain floats: the array path's value, bit for bit."""
+    one, many = s_curve(s, ramp), float(s_curve(np.array([s]), ramp)[0])
+    assert one.shape == () and float(one) == many
+    assert math.copysign(1.0, float(one)) == math.copysign(1.0, many)
+
+
 @pytest.mark.parametrize("ramp", [0.1, 0.05, 0.25])
 def test_s_curve_is_rest_to_rest_with_a_trapezoidal_acceleration(ramp):
     """Ends at rest, clipped, monotonic, point-symmetric; acceleration continuous, a

@@ -93,6 +93,8 @@ def s_curve(s: np.ndarray | float, ramp: float = RAMP) -> np.ndarray:
     """
     if not 0.0 < ramp <= 0.25:
         raise InputError(f"s-curve ramp = {ramp!r}: must be in (0, 1/4]")
+    if type(s) is float and s == s:  # one number (a region's weight, once a sample): the branch taken
+        return np.asarray(_s_curve_of(s, ramp))  # alone, in plain floats (the same value, bit for bit)
     x = np.clip(np.asarray(s, dtype=float), 0.0, 1.0)
     peak = 4.0 / (1.0 - 2.0 * ramp)
     u = np.minimum(x, 1.0 - x)  # the profile is point-symmetric about (1/2, 1/2)
@@ -102,6 +104,21 @@ def s_curve(s: np.ndarray | float, ramp: float = RAMP) -> np.ndarray:
     falling = 0.5 - 2.0 * e + peak * e ** 3 / (6.0 * ramp)
     half = np.where(u <= ramp, rising, np.where(u <= 0.5 - ramp, held, falling))
     return np.asarray(np.where(x <= 0.5, half, 1.0 - half))
+
+
+def _s_curve_of(s: float, ramp: float) -> float:
+    """:func:`s_curve` of one number *s* (not NaN), its formulas in the same order."""
+    x = min(max(s, 0.0), 1.0)
+    peak = 4.0 / (1.0 - 2.0 * ramp)
+    u = min(x, 1.0 - x)
+    if u <= ramp:
+        half = peak * u ** 3 / (6.0 * ramp)
+    elif u <= 0.5 - ramp:
+        half = peak * (ramp * ramp / 6.0 + ramp * (u - ramp) / 2.0 + (u - ramp) ** 2 / 2.0)
+    else:
+        e = 0.5 - u
+        half = 0.5 - 2.0 * e + peak * e ** 3 / (6.0 * ramp)
+    return half if x <= 0.5 else 1.0 - half
 
 
 def swing_profile(p0: np.ndarray, p1: np.ndarray, apex: float, s: np.ndarray,

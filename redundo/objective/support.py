@@ -143,19 +143,27 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
     tol = (1e-12 * scale) ** 2  # squared distances below this: rounding
     ordered = sorted(set(map(tuple, listed)))
 
-    def cross(o: tuple[float, float], a: tuple[float, float], b: tuple[float, float]) -> float:
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
     if len(ordered) <= 2:
         return np.array(ordered, dtype=float)
+    # each chain pops its last point while the turn o -> a -> p is not strictly counter-
+    # clockwise: (a - o) x (p - o) <= 0, written out (a nested function's call a point cost
+    # half the hull of a Minkowski combination's 200 points)
     lower: list[tuple[float, float]] = []
     for p in ordered:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0.0:
+        px, py = p
+        while len(lower) >= 2:
+            (ox, oy), (ax, ay) = lower[-2], lower[-1]
+            if not (ax - ox) * (py - oy) - (ay - oy) * (px - ox) <= 0.0:
+                break
             lower.pop()
         lower.append(p)
     upper: list[tuple[float, float]] = []
     for p in reversed(ordered):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0.0:
+        px, py = p
+        while len(upper) >= 2:
+            (ox, oy), (ax, ay) = upper[-2], upper[-1]
+            if not (ax - ox) * (py - oy) - (ay - oy) * (px - ox) <= 0.0:
+                break
             upper.pop()
         upper.append(p)
     hull = lower[:-1] + upper[:-1]
@@ -415,14 +423,16 @@ class SupportMemo:
         self.spec = spec
         self.band = band
         self._known: dict[tuple[tuple[str, ...], bytes], SupportRegion] = {}
+        self._index = {name: k for k, name in enumerate(spec.foot_names)}
+        self._shape = (len(self._index), 3)
 
     def __call__(self, feet_targets: np.ndarray, contacts: Sequence[str]) -> SupportRegion:
-        names = self.spec.foot_names
+        index = self._index
         feet = np.asarray(feet_targets, dtype=float)
-        if (any(c not in names for c in contacts) or feet.shape != (len(names), 3)
-                or not all(map(math.isfinite, feet.ravel().tolist()))):
-            return support_from_feet(self.spec, feet, contacts, band=self.band)  # its error
-        key = (tuple(contacts), feet[[names.index(c) for c in contacts]].tobytes())
+        if (any(c not in index for c in contacts) or feet.shape != self._shape
+                or not math.isfinite(sum(feet.ravel().tolist()))):  # (or a sum of finite values overflowed)
+            return support_from_feet(self.spec, feet, contacts, band=self.band)  # its error, or the region
+        key = (tuple(contacts), feet[[index[c] for c in contacts]].tobytes())
         region = self._known.get(key)
         if region is None:
             region = self._known[key] = support_from_feet(self.spec, feet, contacts, band=self.band)
