@@ -388,9 +388,12 @@ class Statics:
             if array.shape != (count, *shape):
                 raise InputError(f"the statics of {count} configurations: kinematics of shape {array.shape}; "
                                  f"valid: {(count, *shape)}")
-        for i, qi in enumerate(q):
-            if not (isinstance(qi, np.ndarray) and qi.dtype.char == "d" and qi.shape == (robot.nq,)
-                    and math.isfinite(sum(qi.tolist()))):  # raises (unless a sum of finite values overflowed)
+        try:
+            stacked = np.array(q, dtype=float)
+        except (TypeError, ValueError):  # configurations of different sizes, or not numbers
+            stacked = None
+        if stacked is None or stacked.shape != (count, robot.nq) or not math.isfinite(stacked.sum()):
+            for i, qi in enumerate(q):  # the one that is not a configuration (unless a sum overflowed)
                 robot.check_configuration(qi, f"the statics' configuration {i} (of {count})")
         contacts = tuple(contacts)
         layout = self._layout(contacts)

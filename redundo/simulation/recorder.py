@@ -128,6 +128,8 @@ class Recorder:
         the values of the keys :attr:`_trace_keys` (extremes and verdict, folded in batches:
         one comparison a key a step cost more than the margins)."""
         self._trace_keys: tuple[str, ...] = ()
+        self._trace_layout = False
+        """whether the steps traced have no clearance (with the number of keys: their keys)."""
         self._pending: tuple[Any, ...] | None = None
         """the last step computed, when it was not recorded (``every``)."""
         self._no_equilibrium = 0
@@ -157,8 +159,10 @@ class Recorder:
                next_error: Callable[[], float] | None = None) -> None:
         """Step *k* at sample *sample* towards *target*: *before* is the readout at the
         configuration it starts from, *next_error* gives the feet error after it (gait)."""
-        if not (math.isfinite(step.penalty) and math.isfinite(step.next_penalty)
-                and all(map(math.isfinite, step.q_next.tolist()))):  # numpy's all(isfinite): 5 x slower
+        finite = math.isfinite
+        listed = step.q_next.tolist()  # a sum is finite only where every value is; numpy's all(isfinite):
+        if not (finite(step.penalty) and finite(step.next_penalty)  # 5 x slower
+                and (finite(sum(listed)) or all(map(finite, listed)))):
             raise RunStopped(k, sample, f"a value is not finite at inner step {k} (V = {step.penalty!r}, "
                                         f"V next = {step.next_penalty!r})")
         self.steps_run += 1
@@ -184,21 +188,25 @@ class Recorder:
                 margins["terrain_clearance"] = before.clearance
         if self.massless and before.chassis_com is not None:
             margins["model_margin"] = support.margin(before.chassis_com)
-        bad = _first_not_finite(before, step, margins)
-        if bad is not None:  # a log holds finite numbers only: stop here, keep the steps before
-            raise RunStopped(k, sample, f"{bad} is not finite at inner step {k}")
-        keys = tuple(margins)
-        if keys != self._trace_keys:
-            self._fold()
-            self._trace_keys = keys
-        self._trace.append((k, sample, judged, tuple(margins.values())))
+        values = tuple(margins.values())
+        terms = before.terms.tolist()
+        # a sum is finite only where every value is (NaN and the infinities carry through it)
+        if not finite(step.feet_error + step.null_gradient + step.zeta + before.height + sum(values)
+                      + sum(before.com.tolist()) + sum(before.tilt.tolist()) + sum(terms)):
+            bad = _first_not_finite(before, step, margins)  # which one (or a sum that overflowed)
+            if bad is not None:  # a log holds finite numbers only: stop here, keep the steps before
+                raise RunStopped(k, sample, f"{bad} is not finite at inner step {k}")
+        if len(values) != len(self._trace_keys) or (before.clearance is None) != self._trace_layout:
+            self._fold()  # the margins' keys change (a key appears or goes): fold the steps before
+            self._trace_keys, self._trace_layout = tuple(margins), before.clearance is None
+        self._trace.append((k, sample, judged, values))
         if self._fold_each:
             self._fold()
         if k % self.every:
-            self._pending = (k, sample, target, _copy(before), step, margins, believed)
+            self._pending = (k, sample, target, _copy(before), step, margins, believed, terms)
             return
         self._pending = None
-        self._append(k, sample, target, before, step, margins, believed)
+        self._append(k, sample, target, before, step, margins, believed, terms)
 
     def _fold(self) -> None:
         """The steps traced since the last fold into the extremes and the verdict's count,
@@ -249,14 +257,15 @@ class Recorder:
             self.extremes[key] = {"value": float(value), "k": k, "i": sample.i, "phase": sample.phase}
 
     def _append(self, k: int, sample: Sample, target: Target, before: Readout, step: ControlStep,
-                margins: dict[str, float], believed: np.ndarray | None = None) -> None:
+                margins: dict[str, float], believed: np.ndarray | None, terms: list[float]) -> None:
+        """The row of a kept step (*terms*: ``before.terms`` as a list)."""
         if self.timed:
             self._row_sample.append((sample.i, sample.phase == "final"))
         # in the order of the keys (__init__); q and the feet target are read-only arrays: kept
         # as they are
         row = [k, sample.i, sample.t, sample.phase, step.q, target.task, step.feet_error,
                before.com.copy(), target.support, margins["com_margin"], before.tilt.copy(),
-               before.height, (before.total, *before.terms[:len(self.terms)].tolist()), step.null_gradient,
+               before.height, (before.total, *terms[:len(self.terms)]), step.null_gradient,
                step.zeta, step.backtracks, step.status._value_]  # an enum's value, without its property
         if self.gait:
             row += (sample.contacts, margins["support_margin"], margins.get("terrain_clearance", np.nan),
