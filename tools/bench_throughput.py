@@ -27,9 +27,12 @@ logging, measured in one run.
    ``Controller.step`` on the same targets (each step's feet target and support, read from that
    run's log, replayed from the same start by a fresh controller): the ratio per scenario, in
    CPU time of this process (wall time beside it), alternating the two ``--in-process-repeats``
-   times. The replay's configurations are compared with the log's, and the in-process run's
-   with the command's, so that the three are seen to be the same run. Also the cost of writing
-   that log as ``--out`` does (``redundo.io.runlog.write``), per inner step.
+   times. On a shared machine whose load comes and goes, two more estimates are printed: the
+   median of each run's ratio to the bare run beside it (seconds apart), and the ratio of the
+   fastest run of each (the least disturbed). The replay's configurations are compared with
+   the log's, and the in-process run's with the command's, so that the three are seen to be
+   the same run. Also the cost of writing that log as ``--out`` does
+   (``redundo.io.runlog.write``), per inner step.
 
 The command lines are in :data:`COMMANDS` (one entry per scenario and side: the CLI may change
 between the baseline and now), the in-process set-ups in :func:`scenario_setup`. Not a test:
@@ -294,6 +297,10 @@ def in_process(name: str, repeats: int, command_log: Path | None) -> dict[str, A
                      "bare_step_us": statistics.median(bar) / n * 1e6,
                      "ratio": statistics.median(sim) / statistics.median(bar),
                      "ratio_range": [min(sim) / max(bar), max(sim) / min(bar)],
+                     # on a shared machine: each run against the bare run beside it (same
+                     # minutes, same load), and the fastest of each (the least disturbed)
+                     "paired_ratio": statistics.median(a / b for a, b in zip(sim, bar, strict=True)),
+                     "minimum_ratio": min(sim) / min(bar),
                      "write_us_per_step": statistics.median(t[index] for t in runs["write"]) / n * 1e6,
                      "simulation_s": sim, "bare_s": bar}
     return out
@@ -334,6 +341,8 @@ def print_in_process(result: dict[str, Any]) -> None:
               f"[{cpu['ratio_range'][0]:.2f}, {cpu['ratio_range'][1]:.2f}]; wall: "
               f"{wall['simulation_us_per_step']:.1f} / {wall['bare_step_us']:.1f} µs -> "
               f"{wall['ratio']:.2f} x")
+        print(f"    CPU ratio of each run to the bare run beside it, median: {cpu['paired_ratio']:.2f} x; "
+              f"of the fastest runs: {cpu['minimum_ratio']:.2f} x")
         print(f"    writing the log as --out does: {cpu['write_us_per_step']:.1f} µs per inner step (CPU), "
               f"{wall['write_us_per_step']:.1f} (wall)")
         print(f"    the replay's largest |q difference| from the run's log "
