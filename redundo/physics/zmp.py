@@ -109,18 +109,17 @@ def timed_derivatives(model: pin.Model, qs: Sequence[np.ndarray], ts: Sequence[f
         raise InputError(f"{len(t)} times for {n} configurations: need one finite time each")
     if n > 1 and not np.all(np.diff(t) > 0):
         raise InputError(f"times {t.tolist()}: must increase strictly")
-    v, a = np.zeros((n, model.nv)), np.zeros((n, model.nv))
     if n == 1:
-        return v, a
-    for k in range(n):
-        hp = t[k + 1] - t[k] if k + 1 < n else t[k] - t[k - 1]
-        hm = t[k] - t[k - 1] if k > 0 else t[k + 1] - t[k]
-        dp = pin.difference(model, qs[k], qs[k + 1]) if k + 1 < n else np.zeros(model.nv)
-        dm = pin.difference(model, qs[k], qs[k - 1]) if k > 0 else np.zeros(model.nv)
-        scale = hp * hm * (hp + hm)
-        v[k] = (hm * hm * dp - hp * hp * dm) / scale
-        a[k] = 2.0 * (hm * dp + hp * dm) / scale
-    return v, a
+        return np.zeros((1, model.nv)), np.zeros((1, model.nv))
+    steps = np.diff(t)
+    hp = np.append(steps, steps[-1])[:, None]  # each sample's intervals after and before it
+    hm = np.insert(steps, 0, steps[0])[:, None]
+    dp, dm = np.zeros((n, model.nv)), np.zeros((n, model.nv))
+    for k in range(n - 1):
+        dp[k] = pin.difference(model, qs[k], qs[k + 1])
+        dm[k + 1] = pin.difference(model, qs[k + 1], qs[k])
+    scale = hp * hm * (hp + hm)  # the arithmetic of one sample at a time, all samples at once
+    return (hm * hm * dp - hp * hp * dm) / scale, 2.0 * (hm * dp + hp * dm) / scale
 
 
 def timed_zmp(model: pin.Model, qs: Sequence[np.ndarray], ts: Sequence[float],
