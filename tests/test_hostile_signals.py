@@ -444,3 +444,33 @@ def test_a_swallowed_interrupt_still_stops_the_plan(tmp_path, command, line):
     assert written.header["status"] == "interrupted"
     if "--periodic" not in command:
         assert written.header["iterations"] <= 3
+
+
+SWALLOWED_IN_VIEW = SWALLOW + textwrap.dedent("""
+    import redundo.viewer.live as live
+    serve = live.LiveViewer.serve
+    def serve_after_a_gc_pass(self):  # the Ctrl-C lost just before the server is waited for
+        gc.callbacks.append(swallow)
+        gc.collect()
+        return serve(self)
+    live.LiveViewer.serve = serve_after_a_gc_pass
+    sys.exit(main(sys.argv[1:]))
+""")
+
+
+def test_a_swallowed_interrupt_still_stops_view_live(tmp_path):
+    """A Ctrl-C whose KeyboardInterrupt a library swallowed before ``view --live`` waits for
+    its server ends the command as Ctrl-C does (exit 0, the server stopped) within a poll of
+    the wait; without the server's wait asking signals.raise_if_received, it served on until
+    killed."""
+    import socket
+
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    command = ["view", "--robot", "planar_biped", "--live", "--port", str(port)]
+    done = subprocess.run([sys.executable, "-c", SWALLOWED_IN_VIEW, *command], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=120)
+    assert "Exception ignored" in done.stderr and "KeyboardInterrupt" in done.stderr  # it was swallowed
+    assert done.returncode == 0, done.stderr
+    assert "serving on 127.0.0.1 only" in done.stdout

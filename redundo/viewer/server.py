@@ -35,6 +35,7 @@ import time
 from types import TracebackType
 from typing import IO, Any
 
+from .. import signals
 from .defaults import DEFAULT_PORT
 from .errors import ViewerError
 
@@ -42,6 +43,8 @@ __all__ = ["LOOPBACK", "DEFAULT_PORT", "MeshcatServer", "check_port", "cookie_na
            "main"]
 
 LOOPBACK = "127.0.0.1"
+WAIT_POLL = 0.5
+"""[s] how often :meth:`MeshcatServer.wait` asks whether a swallowed Ctrl-C arrived."""
 START_TIMEOUT = 60.0
 """[s] longest wait for the server process to report its URLs."""
 EXIT_PORT_IN_USE = 3
@@ -274,10 +277,16 @@ class MeshcatServer:
             self._stderr = None
 
     def wait(self) -> int:
-        """Block until the server process ends (Ctrl-C raises KeyboardInterrupt here)."""
+        """Block until the server process ends (Ctrl-C raises KeyboardInterrupt here; so does a
+        Ctrl-C whose KeyboardInterrupt a library swallowed before, within a command:
+        :func:`redundo.signals.raise_if_received`, asked every :data:`WAIT_POLL` seconds)."""
         if self.process is None:
             raise ViewerError("the meshcat server is not running")
-        return self.process.wait()
+        while True:
+            try:
+                return self.process.wait(timeout=WAIT_POLL)
+            except subprocess.TimeoutExpired:
+                signals.raise_if_received()
 
     def __enter__(self) -> MeshcatServer:
         return self.start()
