@@ -174,3 +174,27 @@ def test_the_command_line_is_built_without_numba():
     sweep = commands.choices["sweep"]
     scenario = next(a for a in sweep._actions if a.dest == "scenario")
     assert sorted(scenario.choices) == sorted(SCENARIOS)
+
+
+def test_the_kernel_compile_command_compiles_the_statics_beside_or_after_the_law(monkeypatch, capsys):
+    """``python -m redundo.law.kernel`` compiles the statics in a second process; where that
+    process fails, it says so and compiles them itself, and ends as compiled (exit 0). An
+    unknown argument is refused (exit 2). (Run here with the kernel cached: fast.)"""
+    from redundo.law.kernel import __main__ as compile_command
+
+    assert compile_command.main(["--everything"]) == 2
+    assert "unknown arguments ['--everything']" in capsys.readouterr().err
+    popen = subprocess.Popen
+    started = []
+
+    def failing(command, **kwargs):  # the helper process: one that fails at once
+        started.append(command)
+        script = "import sys; print('no statics here', file=sys.stderr); sys.exit(3)"
+        return popen([sys.executable, "-c", script], **kwargs)
+
+    monkeypatch.setattr(compile_command.subprocess, "Popen", failing)
+    assert compile_command.main([]) == 0
+    captured = capsys.readouterr()
+    assert started and started[0][1:] == ["-m", "redundo.law.kernel", "--statics"]
+    assert "the statics' compile beside the law's failed (status 3); compiling them here" in captured.err
+    assert "no statics here" in captured.err and "the on-line law is compiled" in captured.out
