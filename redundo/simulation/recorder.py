@@ -455,13 +455,10 @@ class Recorder:
 
 
 def _first_not_finite(before: Readout, step: ControlStep, margins: dict[str, float]) -> str | None:
-    """The first value of a step's entry that is not finite (``"name = value"``), or None."""
+    """The first value of a step's entry that is not finite (``"name = value"``), or None when
+    every one is (their sum overflowed): asked by :meth:`Recorder.record` only when that sum
+    is not finite, the usual case's test."""
     finite = math.isfinite
-    # a sum is finite only where every value is (NaN and the infinities carry through it);
-    # one of finite values that overflows is looked at value by value below
-    if finite(step.feet_error + step.null_gradient + step.zeta + before.height + sum(margins.values())
-              + sum(before.com.tolist()) + sum(before.tilt.tolist()) + sum(before.terms.tolist())):
-        return None  # the usual case, in about a microsecond
     scalars = {"feet_error": step.feet_error, "null_gradient": step.null_gradient, "zeta": step.zeta,
                "height": before.height, **margins}
     for key, value in scalars.items():
