@@ -16,9 +16,10 @@ the statics' force QP (:mod:`.statics`, the twin of :mod:`redundo.physics.direct
 tests/test_statics_fast.py).
 
 **Compilation.** Each function is compiled once per machine at its first call (about a
-minute in all on a 2-core machine: ``python -m redundo.law.kernel`` took 73 s from an empty
-cache, one compilation per function and argument types, the controller handing the kernel
-one array type for every configuration) and cached in a folder of the user's cache
+minute in all on a 2-core machine, one compilation per function and argument types, the
+controller handing the kernel one array type for every configuration; ``python -m
+redundo.law.kernel``, which compiles the statics in a second process beside the law, took
+42 s from an empty cache) and cached in a folder of the user's cache
 (``$REDUNDO_CACHE_DIR``, else ``$XDG_CACHE_HOME/redundo`` or ``~/.cache/redundo``) named
 after a hash of this package's sources and numba's version, so that an edit of any kernel
 module, or another numba, never loads a stale compilation. ``python -m redundo.law.kernel``

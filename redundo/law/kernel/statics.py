@@ -378,9 +378,9 @@ def read_and_solve_from(contacts, com_jacobian, mass, feet_placement, feet_jacob
     answer, on the cones *G* of the points' tangents (made again into *G* when they are not
     *cone_tangent*'s, bit for bit, which they then become). Stops at a configuration neither
     gives (not *active*, the active set gives up, the check fails): returns its index, its
-    kinematics still read into *contacts*
-    and its points in its row of *out*, for the caller to go on with (the statics of a run's
-    kept steps, :meth:`redundo.physics.statics.Statics.at_many`); N when none stopped it."""
+    kinematics still read into *contacts* and its points in its row of *out*, for the caller
+    to go on with (the statics of a run's kept steps,
+    :meth:`redundo.physics.statics.Statics.at_many`); N when none stopped it."""
     offsets = contacts.offsets
     for i in range(start, out.shape[0]):
         row = out[i]
